@@ -1,0 +1,29 @@
+"""contactsim: time-domain tyre/road contact with closed-form Green's functions of the
+loaded rolling tyre in the vehicle-fixed frame (M-ALE formulation).
+
+Units are SI everywhere inside the package (m, s, kg, N, rad); the CLI takes speeds in km/h.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__version__ = "0.1.0"
+
+# public name -> module that defines it; resolved lazily so ``import contactsim`` is cheap
+_LAZY = {
+    "ModalBasis": "contactsim.basis",
+    "BasisError": "contactsim.basis",
+}
+
+__all__ = sorted(_LAZY) + ["__version__"]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'contactsim' has no attribute {name!r}")
+
+
+def __dir__():
+    return __all__

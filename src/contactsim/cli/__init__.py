@@ -1,0 +1,5 @@
+"""Command-line interface: ``contactsim SUBCOMMAND ...``. Holds no numerics."""
+
+from ._main import build_parser, main
+
+__all__ = ["main", "build_parser"]

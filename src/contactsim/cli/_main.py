@@ -1,0 +1,55 @@
+"""Argument parser and dispatch. Each subcommand lives in its own ``_<name>.py`` module
+with a ``register(subparsers)`` function; imports of numerics happen inside the handlers so
+``contactsim --help`` is instant."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+__all__ = ["build_parser", "main"]
+
+#: Subcommand modules, in the order ``--help`` lists them.
+SUBCOMMANDS = [
+    "simulate",
+    "eigen",
+    "green",
+    "campbell",
+]
+
+
+class CLIError(Exception):
+    """A user-facing error: printed without a traceback, exit code 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="contactsim",
+        description="Time-domain tyre/road contact with Green's functions of the loaded "
+        "rolling tyre (M-ALE). Units: SI inside; speeds in km/h at the CLI.",
+    )
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"contactsim {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in SUBCOMMANDS:
+        module = importlib.import_module(f"._{name}", __package__)
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        # no subcommand: run the main job on the built-in defaults
+        args = parser.parse_args(["simulate", *(argv or [])])
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except (CLIError, ValueError, FileNotFoundError, OSError) as exc:
+        print(f"contactsim {args.command}: error: {exc}", file=sys.stderr)
+        return 2
