@@ -16,6 +16,7 @@ SUBCOMMANDS = [
     "eigen",
     "green",
     "campbell",
+    "view",
 ]
 
 

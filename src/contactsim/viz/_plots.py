@@ -1,0 +1,63 @@
+"""Matplotlib figures of the viewer and the paper study (matplotlib imported lazily)."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+
+__all__ = ["campbell_png", "campbell_figure"]
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def campbell_figure(speeds_kmh, freqs_hz, *, title: str = "", ax=None, fmax_hz=None):
+    """Eigenfrequency (Hz) vs travel speed (km/h), one line per mode rank.
+
+    Parameters
+    ----------
+    speeds_kmh : (ns,) array, km/h
+    freqs_hz : (ns, m) array, Hz (ascending per speed; NaN allowed)
+    title : str
+    ax : matplotlib Axes, optional
+    fmax_hz : float, optional
+        Upper limit of the frequency axis, Hz.
+
+    Returns
+    -------
+    matplotlib Figure
+    """
+    plt = _plt()
+    sp = np.asarray(speeds_kmh, dtype=float)
+    fr = np.asarray(freqs_hz, dtype=float).reshape(len(sp), -1)
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(5.0, 3.6), dpi=100)
+    else:
+        fig = ax.figure
+    for k in range(fr.shape[1]):
+        ax.plot(sp, fr[:, k], "-", lw=0.8, color="C0", marker=".", ms=3)
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel("Eulerian eigenfrequency [Hz]")
+    if fmax_hz is not None:
+        ax.set_ylim(0, fmax_hz)
+    ax.set_title(f"Campbell diagram {title}".strip(), fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def campbell_png(speeds_kmh, freqs_hz, *, title: str = "") -> bytes:
+    """The Campbell figure of :func:`campbell_figure` as PNG bytes (for the viewer)."""
+    plt = _plt()
+    fig = campbell_figure(speeds_kmh, freqs_hz, title=title)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    return buf.getvalue()

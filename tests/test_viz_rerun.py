@@ -1,0 +1,220 @@
+"""The .rrd written by contactsim.viz.log_result, read back with rerun.chunk.RrdReader."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import rerun as rr
+
+from _viz_fixtures import make_result, read_rrd, tread_basis
+from contactsim.viz import frame_indices, log_result, pick_nodes
+from contactsim.viz._colormap import GREY, colormap
+
+
+@pytest.fixture(autouse=True)
+def _strict():
+    rr.set_strict_mode(True)
+    yield
+
+
+@pytest.fixture(scope="module")
+def result():
+    return make_result()
+
+
+@pytest.fixture(scope="module")
+def logged(tmp_path_factory, result):
+    path = tmp_path_factory.mktemp("rrd") / "run.rrd"
+    rr.set_strict_mode(True)
+    stats = log_result(
+        result, path, frame_rate=1000.0, tyre=tread_basis(), campbell_speeds_kmh=None
+    )
+    return path, stats, read_rrd(path)
+
+
+def _ns(t):
+    return np.rint(np.asarray(t) * 1e9).astype(np.int64)
+
+
+def test_entities_and_blueprint(logged):
+    path, stats, d = logged
+    expected = {
+        "/forces/total",
+        "/forces/centroid/x",
+        "/forces/centroid/y",
+        "/contact/area",
+        "/displacement/centre",
+        "/displacement/leading",
+        "/displacement/trailing",
+        "/displacement/lateral",
+        "/patch/points",
+        "/patch/arrows",
+        "/road/strip",
+        "/tyre/surface",
+        "/info",
+    }
+    assert set(stats.entities) == expected
+    assert expected <= set(d), f"missing in file: {expected - set(d)}"
+    from rerun.chunk import RrdReader
+
+    assert len(RrdReader(path).blueprints()) == 1, "the default blueprint was not written"
+    assert stats.file_bytes == path.stat().st_size > 0
+
+
+def test_series_equal_result(logged, result):
+    _, _, d = logged
+    for ent, ref in [
+        ("/forces/total", result.total_force),
+        ("/forces/centroid/x", result.centroid[:, 0]),
+        ("/forces/centroid/y", result.centroid[:, 1]),
+        ("/contact/area", result.contact_area),
+    ]:
+        e = d[ent]
+        assert len(e["rows"]) == len(result.t), ent
+        np.testing.assert_array_equal(e["time"], _ns(result.t), err_msg=ent)
+        vals = np.array([r[1]["Scalars:scalars"][0] for r in e["rows"]])
+        np.testing.assert_allclose(vals, ref, rtol=0, atol=0, err_msg=f"{ent} values")
+    pick = pick_nodes(result.node_xy)
+    for label, i in pick.items():
+        vals = np.array([r[1]["Scalars:scalars"][0] for r in d[f"/displacement/{label}"]["rows"]])
+        np.testing.assert_array_equal(vals, result.node_disp[:, i], err_msg=label)
+
+
+def test_patch_points_and_arrows_per_frame(logged, result):
+    _, stats, d = logged
+    idx, stride = frame_indices(result.t, 1000.0)
+    assert stride == 10 and stats.stride == 10 and stats.n_frames == len(idx) == 30
+    pts = d["/patch/points"]
+    np.testing.assert_array_equal(pts["time"], _ns(result.t[idx]), err_msg="frame times")
+    nc = result.node_xy.shape[0]
+    for k, (_, row) in enumerate(pts["rows"]):
+        p = np.array(row["Points3D:positions"])
+        assert p.shape == (nc, 3)
+        ref = np.column_stack([result.node_xy, result.node_z + result.node_disp[idx[k]]])
+        np.testing.assert_allclose(p, ref, rtol=1e-6, atol=1e-7, err_msg=f"frame {k}")
+        c = np.array(row["Points3D:colors"], dtype=np.uint32)
+        off = result.node_force[idx[k]] <= 0
+        grey = (int(GREY[0]) << 24) | (int(GREY[1]) << 16) | (int(GREY[2]) << 8) | 255
+        assert np.all(c[off] == grey), "nodes out of contact must be grey"
+    arrows = d["/patch/arrows"]["rows"]
+    assert len(arrows) == len(idx)
+    for k, (_, row) in enumerate(arrows):
+        f = result.node_force[idx[k]]
+        vec = np.array(row["Arrows3D:vectors"])
+        assert vec.shape[0] == np.count_nonzero(f > 0), f"frame {k}: one arrow per loaded node"
+        np.testing.assert_allclose(
+            vec[:, 2], f[f > 0] * stats.arrow_scale, rtol=1e-6, err_msg=f"arrow lengths, frame {k}"
+        )
+        assert np.all(vec[:, :2] == 0)
+
+
+def test_pressure_colours_and_tyre_surface(logged, result):
+    _, stats, d = logged
+    assert stats.colour_quantity == "pressure_Pa"
+    lo, hi = stats.colour_range
+    q = result.node_force / (0.01 * 0.02)
+    np.testing.assert_allclose(hi, np.percentile(q[::10][q[::10] > 0], 99), rtol=1e-12)
+    row = d["/patch/points"]["rows"][3][1]
+    c = np.array(row["Points3D:colors"], dtype=np.uint32)
+    on = result.node_force[30] > 0
+    rgb = colormap(q[30], lo, hi)
+    packed = (
+        (rgb[:, 0].astype(np.uint32) << 24)
+        | (rgb[:, 1].astype(np.uint32) << 16)
+        | (rgb[:, 2].astype(np.uint32) << 8)
+        | 255
+    )
+    np.testing.assert_array_equal(c[on], packed[on], err_msg="pressure colours")
+    surf = d["/tyre/surface"]
+    tri = np.array(surf["static"]["Mesh3D:triangle_indices"][0])
+    basis = tread_basis()
+    # window 12 deg at 0.01/0.3 rad spacing: every node of the 5 lines within 12 deg
+    nv = int(np.sum(np.abs(basis.theta_ref) <= np.radians(12.0)))
+    v = np.array(surf["rows"][3][1]["Mesh3D:vertex_positions"])
+    assert v.shape == (nv, 3) and tri.max() < nv
+    # every contact node appears as a vertex displaced by its node_disp
+    for j in (0, 27, 54):
+        target = [*result.node_xy[j], result.node_z[j] + result.node_disp[30, j]]
+        dist = np.min(np.linalg.norm(v - target, axis=1))
+        assert dist < 1e-6, f"contact node {j} not found displaced on the tyre surface"
+    # a regular tread grid: 2 triangles per cell, nx-1 cells per line, 4 line gaps
+    cells = (nv // 5 - 1) * 4
+    assert len(tri) == 2 * cells, "tyre surface triangulation"
+
+
+def test_road_strip_follows_road(tmp_path, result):
+    amp, wl = 1e-3, 0.02
+
+    def road(xi, y):
+        return amp * np.sin(2 * np.pi * xi / wl) + 0 * y
+
+    path = tmp_path / "road.rrd"
+    log_result(result, path, decimate=50, road=road, blueprint=False)
+    d = read_rrd(path)
+    rows = d["/road/strip"]["rows"]
+    idx = np.arange(0, len(result.t), 50)
+    assert len(rows) == len(idx)
+    v = 60 / 3.6
+    for k, (_, row) in enumerate(rows):
+        p = np.array(row["Mesh3D:vertex_positions"])
+        ref = -0.3 + road(p[:, 0] + v * result.t[idx[k]], p[:, 1])
+        np.testing.assert_allclose(p[:, 2], ref, atol=2e-7, err_msg=f"road frame {k}")
+        # the strip covers the patch
+        assert p[:, 0].min() < result.node_xy[:, 0].min()
+        assert p[:, 0].max() > result.node_xy[:, 0].max()
+
+
+def test_flat_road_static_and_explicit_nodes(tmp_path, result):
+    path = tmp_path / "flat.rrd"
+    st = log_result(result, path, frame_rate=None, max_frames=7, nodes={"a": 3, "b b": 4})
+    d = read_rrd(path)
+    assert st.n_frames == 7 and len(d["/patch/points"]["rows"]) == 7
+    strip = d["/road/strip"]
+    assert strip["rows"] == [] and "Mesh3D:vertex_positions" in strip["static"]
+    z = np.array(strip["static"]["Mesh3D:vertex_positions"][0])[:, 2]
+    np.testing.assert_allclose(z, -0.3, atol=1e-7, err_msg="flat road at params['road_z']")
+    assert {"/displacement/a", "/displacement/b_b"} <= set(d)
+    assert "/tyre/surface" not in d and st.colour_quantity == "force_N"
+
+
+def test_frame_indices_rules():
+    t = np.arange(1001) * 1e-4
+    idx, s = frame_indices(t, 500.0)
+    assert s == 20 and idx[-1] == 1000 and len(idx) == 51
+    idx, s = frame_indices(t, None, max_frames=100)
+    assert s == 11 and len(idx) <= 100
+    idx, s = frame_indices(t, 500.0, decimate=3)
+    assert s == 3
+    with pytest.raises(ValueError, match="decimate"):
+        frame_indices(t, None, decimate=0)
+    with pytest.raises(ValueError, match="frame_rate"):
+        frame_indices(t, -1.0)
+
+
+def test_bad_inputs(tmp_path, result):
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match=r"node_force has shape"):
+        log_result(replace(result, node_force=result.node_force[:, :-1]), tmp_path / "a.rrd")
+    bad = result.node_disp.copy()
+    bad[5, 2] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        log_result(replace(result, node_disp=bad), tmp_path / "b.rrd")
+    with pytest.raises(ValueError, match="strictly increasing"):
+        log_result(replace(result, t=result.t[::-1].copy()), tmp_path / "c.rrd")
+    with pytest.raises(ValueError, match="no speed"):
+        log_result(replace(result, params={}), tmp_path / "d.rrd", road=lambda x, y: 0 * x)
+    with pytest.raises(ValueError, match="not a contact-node index"):
+        log_result(result, tmp_path / "e.rrd", nodes=[999])
+    with pytest.raises(ValueError, match="has no attribute 't'"):
+        log_result(object(), tmp_path / "f.rrd")
+    shifted = replace(result, node_xy=result.node_xy + [0.5, 0.0])
+    with pytest.raises(ValueError, match="does not belong to this result"):
+        log_result(shifted, tmp_path / "g.rrd", tyre=tread_basis(), campbell_speeds_kmh=None)
+
+
+def test_spawn_without_display_is_a_clear_error(tmp_path, result, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(RuntimeError, match="no display available"):
+        log_result(result, spawn=True)
