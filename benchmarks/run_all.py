@@ -1,0 +1,133 @@
+"""Run every ``benchmarks/*.py --json`` (their small defaults) and print one table.
+
+Each benchmark prints JSON on stdout: a list of row objects, or an object whose ``rows``
+(or ``results``/``table``) entry is that list, or a single row object. Every row is shown
+with its problem sizes (integers) and its ratios (keys with ``ratio``, ``factor``,
+``speedup`` or ``_over_``), one line per row; ``--json`` prints everything as one JSON
+object ``{benchmark: {"rows": [...], "seconds": s, "returncode": rc}}`` instead.
+
+Usage: ``python benchmarks/run_all.py [--json] [--only NAME ...] [--timeout S]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+RATIO_KEYS = ("ratio", "factor", "speedup", "_over_")
+
+
+def discover(only=None) -> list[Path]:
+    """Benchmark scripts next to this one, sorted, this runner excluded."""
+    out = [p for p in sorted(HERE.glob("*.py")) if p.name != Path(__file__).name]
+    out = [p for p in out if not p.name.startswith("_")]
+    if only:
+        out = [p for p in out if p.stem in set(only)]
+    return out
+
+
+def rows_of(payload) -> list[dict]:
+    """Normalise a benchmark's JSON output to a list of row dicts."""
+    if isinstance(payload, list):
+        return [r if isinstance(r, dict) else {"value": r} for r in payload]
+    if isinstance(payload, dict):
+        for key in ("rows", "results", "table"):
+            if isinstance(payload.get(key), list):
+                return rows_of(payload[key])
+        return [payload]
+    return [{"value": payload}]
+
+
+def run_one(path: Path, timeout: float) -> dict:
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run(
+            [sys.executable, str(path), "--json"],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
+    except subprocess.TimeoutExpired:
+        return {"rows": [], "seconds": timeout, "returncode": None, "error": "timeout"}
+    sec = time.perf_counter() - t0
+    out = {"rows": [], "seconds": sec, "returncode": p.returncode}
+    if p.returncode != 0:
+        out["error"] = (p.stderr.strip().splitlines() or ["(no stderr)"])[-1]
+        return out
+    text = p.stdout.strip()
+    try:
+        out["rows"] = rows_of(json.loads(text))
+    except json.JSONDecodeError:
+        # tolerate a banner before the JSON: parse from the first bracket
+        start = min([i for i in (text.find("["), text.find("{")) if i >= 0], default=-1)
+        try:
+            out["rows"] = rows_of(json.loads(text[start:])) if start >= 0 else []
+        except json.JSONDecodeError as exc:
+            out["error"] = f"output is not JSON: {exc}"
+    return out
+
+
+def _fmt(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def format_table(results: dict) -> str:
+    lines = []
+    for name, res in results.items():
+        status = "ok" if res.get("returncode") == 0 and "error" not in res else "FAILED"
+        lines.append(f"== {name} ({status}, {res['seconds']:.1f} s)")
+        if "error" in res:
+            lines.append(f"   error: {res['error']}")
+        for row in res["rows"]:
+            sizes = {k: v for k, v in row.items() if isinstance(v, int) and not isinstance(v, bool)}
+            ratios = {
+                k: v
+                for k, v in row.items()
+                if isinstance(v, int | float) and any(s in k for s in RATIO_KEYS)
+            }
+            label = {k: v for k, v in row.items() if isinstance(v, str)}
+            rest = {
+                k: v
+                for k, v in row.items()
+                if k not in sizes
+                and k not in ratios
+                and k not in label
+                and isinstance(v, int | float)
+            }
+            parts = [" ".join(f"{k}={v}" for k, v in label.items())]
+            parts.append(" ".join(f"{k}={_fmt(v)}" for k, v in sizes.items()))
+            parts.append(" ".join(f"{k}={_fmt(v)}" for k, v in ratios.items()))
+            parts.append(" ".join(f"{k}={_fmt(v)}" for k, v in rest.items()))
+            lines.append("   " + " | ".join(p for p in parts if p))
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--only", nargs="*", help="benchmark names (file stems) to run")
+    ap.add_argument("--timeout", type=float, default=900.0, help="per benchmark, s")
+    args = ap.parse_args(argv)
+    results = {}
+    for path in discover(args.only):
+        print(f"running {path.name} ...", file=sys.stderr)
+        results[path.stem] = run_one(path, args.timeout)
+    if args.json:
+        print(json.dumps(results, indent=1))
+    else:
+        print(format_table(results))
+    failed = [n for n, r in results.items() if r.get("returncode") != 0 or "error" in r]
+    if failed:
+        print(f"failed: {', '.join(failed)}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
