@@ -14,6 +14,10 @@ __version__ = "0.1.0"
 _LAZY = {
     "ModalBasis": "contactsim.basis",
     "BasisError": "contactsim.basis",
+    "RollingModel": "contactsim.rolling",
+    "RollingTyre": "contactsim.rolling",
+    "UnstablePoleError": "contactsim.rolling",
+    "campbell": "contactsim.rolling",
 }
 
 __all__ = sorted(_LAZY) + ["__version__"]

@@ -12,7 +12,6 @@ __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS = [
-    "simulate",
     "eigen",
     "green",
     "campbell",

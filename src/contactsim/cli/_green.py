@@ -1,0 +1,80 @@
+"""``contactsim green``: closed-form Green's functions between chosen DOFs."""
+
+from __future__ import annotations
+
+from ._common import TYRE_HELP, add_damping_args, emit_json, load_model, parse_dofs, tyre_kwargs
+
+__all__ = ["register"]
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "green",
+        help="Green's functions g_jl(Omega, t) (m/(N s)) to HDF5",
+        description="Evaluates Eq. (28) on t = 0, dt, ..., duration.",
+    )
+    p.add_argument("basis", metavar="BASIS", help=TYRE_HELP)
+    p.add_argument("--speed-kmh", type=float, default=100.0, help="speed, km/h (default 100)")
+    p.add_argument(
+        "--response",
+        nargs="+",
+        default=["c:z"],
+        help="response DOFs NODE:DIR (node id, or c = contact centre; DIR x|y|z)",
+    )
+    p.add_argument("--excitation", nargs="+", default=["c:z"], help="excitation DOFs NODE:DIR")
+    p.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
+    p.add_argument("--duration", type=float, default=0.02, help="duration, s (default 0.02)")
+    p.add_argument("--out", default="green.h5", help="output HDF5 file (default green.h5)")
+    p.add_argument("--plot", default=None, help="also write a PNG plot here")
+    add_damping_args(p)
+    p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    import h5py
+    import numpy as np
+
+    from ..rolling import RollingTyre
+
+    if args.dt <= 0 or args.duration <= 0:
+        raise ValueError("--dt and --duration must be > 0 s")
+    model = load_model(args.basis)
+    resp = parse_dofs(args.response, model)
+    exc = parse_dofs(args.excitation, model)
+    tyre = RollingTyre.from_speed(model, args.speed_kmh, args.rolling_radius, **tyre_kwargs(args))
+    t = np.arange(int(round(args.duration / args.dt)) + 1) * args.dt
+    g = tyre.green(resp, exc)(t)
+    with h5py.File(args.out, "w") as f:
+        f.create_dataset("t", data=t)
+        f.create_dataset("g", data=g)
+        f.create_dataset("response", data=np.array([f"{n}:{d}" for n, d in resp], dtype="S"))
+        f.create_dataset("excitation", data=np.array([f"{n}:{d}" for n, d in exc], dtype="S"))
+        f.attrs.update(
+            {
+                "speed_kmh": args.speed_kmh,
+                "spin_rad_s": tyre.spin,
+                "units": "t: s, g: m/(N s)",
+                "model": model.name,
+            }
+        )
+    if args.plot:
+        from ..viz._plots_core import plot_green
+
+        plot_green(t, g, resp, exc, args.plot, title=f"{model.name} at {args.speed_kmh:g} km/h")
+    summary = {
+        "out": args.out,
+        "speed_kmh": args.speed_kmh,
+        "spin_rad_s": tyre.spin,
+        "n_times": int(t.size),
+        "shape": list(g.shape),
+        "peak_abs_m_per_Ns": float(np.abs(g).max()),
+    }
+    if args.json:
+        emit_json(summary)
+    else:
+        print(
+            f"wrote {args.out}: g {g.shape} (m/(N s)), "
+            f"peak |g| = {summary['peak_abs_m_per_Ns']:.4g}"
+        )
+    return 0

@@ -1,0 +1,67 @@
+"""Eigenfrequencies versus speed (Campbell data)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..basis import ModalBasis
+from ._model import RollingModel
+from ._tyre import RollingTyre
+
+__all__ = ["campbell"]
+
+
+def campbell(
+    model,
+    speeds_kmh,
+    *,
+    n_freq: int | None = None,
+    rolling_radius=None,
+    progress: bool = False,
+    **tyre_kwargs,
+) -> dict:
+    """Eulerian eigenfrequencies over a speed range.
+
+    Parameters
+    ----------
+    model : RollingModel or ModalBasis
+    speeds_kmh : array_like
+        Speeds, km/h.
+    n_freq : int, optional
+        Keep the lowest ``n_freq`` frequencies at each speed (default: all).
+    rolling_radius : float, optional
+        m; default the model's.
+    progress : bool
+        Show a tqdm bar on stderr.
+
+    Returns
+    -------
+    dict
+        ``speeds_kmh`` (ns,), ``spin`` (ns,) rad/s, ``frequencies_hz`` (ns, n_freq) ascending
+        at each speed (NaN-padded), ``max_re_pole`` (ns,) 1/s.
+    """
+    if isinstance(model, ModalBasis):
+        model = RollingModel.from_basis(model)
+    v = np.atleast_1d(np.asarray(speeds_kmh, dtype=float))
+    rows, spins, maxre = [], [], []
+    it = v
+    if progress:
+        from tqdm import tqdm
+
+        it = tqdm(v, desc="campbell", unit="speed")
+    for kmh in it:
+        t = RollingTyre.from_speed(model, kmh, rolling_radius, **tyre_kwargs)
+        f = t.eigenfrequencies()
+        rows.append(f if n_freq is None else f[:n_freq])
+        spins.append(t.spin)
+        maxre.append(float(np.max(t.poles.real)))
+    width = max(len(r) for r in rows)
+    F = np.full((v.size, width), np.nan)
+    for k, r in enumerate(rows):
+        F[k, : len(r)] = r
+    return {
+        "speeds_kmh": v,
+        "spin": np.array(spins),
+        "frequencies_hz": F,
+        "max_re_pole": np.array(maxre),
+    }

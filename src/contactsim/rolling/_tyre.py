@@ -1,0 +1,337 @@
+"""The rolling tyre at one speed: state-space eigenproblem and modal factors (Eqs. 15-28).
+
+Eq. (1): eta'' + D~ eta' + K~ eta = Phi^T f, with (CONVENTIONS section 3)
+    D~ = 2 Omega G1 + D_mod,   K~ = Omega^2 S2 + Omega D_mod G1 + K_mod.
+State space (Eq. 16-17): A y' + B y = Phi_bar^T delta, A = [[D~, I], [I, 0]],
+B = [[K~, 0], [0, -I]]. The right eigenvectors v of (s A + B) v = 0 are those of the
+companion matrix C = -A^-1 B = [[0, I], [-K~, -D~]]; the left eigenvectors w of Eq. (19)
+follow from the left eigenvectors u of C as w^T = u^H A^-1, so that a_r = w_r^T A v_r =
+u_r^H v_r. Then (Eq. 28 with its missing 1/a_r)
+    G(t) = Phi_bar V diag(exp(s t) / a) W^T Phi_bar^T = 2 Re(L diag(exp(s t)) R)
+over one pole of each conjugate pair, L = Phi_r V_top and R = diag(1/a) W_top^T Phi_e^T,
+where W^T Phi_bar^T = u_bottom^H Phi^T (A^-1 maps [Phi^T; 0] to [0; Phi^T]).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from .._config import DEFAULT_ALPHA, DEFAULT_BETA, KMH
+from ..basis import ModalBasis
+from ._model import RollingModel
+
+__all__ = ["RollingTyre", "UnstablePoleError", "damping_matrix", "state_matrices"]
+
+
+class UnstablePoleError(RuntimeError):
+    """A pole with Re(s) > 0: the Green's functions would grow without bound."""
+
+    def __init__(self, message: str, poles: np.ndarray):
+        super().__init__(message)
+        self.poles = poles
+
+
+def damping_matrix(omega: np.ndarray, alpha: float, beta: float, zeta=None) -> np.ndarray:
+    """Modal damping D_mod, 1/s: Rayleigh ``alpha I + beta diag(omega^2)`` or, with ``zeta``
+    (scalar or (N,)), ``diag(2 zeta omega)``."""
+    if zeta is not None:
+        z = np.broadcast_to(np.asarray(zeta, dtype=float), omega.shape)
+        if np.any(z < 0) or not np.all(np.isfinite(z)):
+            raise ValueError("damping ratios zeta must be finite and >= 0")
+        return np.diag(2.0 * z * omega)
+    if alpha < 0 or beta < 0:
+        raise ValueError(f"Rayleigh coefficients must be >= 0, got alpha={alpha}, beta={beta}")
+    return alpha * np.eye(omega.size) + beta * np.diag(omega**2)
+
+
+def state_matrices(
+    model: RollingModel, spin: float, D_mod: np.ndarray, damping_form: str = "paper"
+) -> tuple[np.ndarray, np.ndarray]:
+    """D~ and K~ of Eq. (3)-(4) at spin ``spin`` (rad/s)."""
+    if damping_form == "paper":
+        Gd = model.G1
+    elif damping_form == "relative":
+        Gd = model.G1 - model.E
+    else:
+        raise ValueError(f"damping_form must be 'paper' or 'relative', got {damping_form!r}")
+    Dt = 2.0 * spin * model.G1 + D_mod
+    Kt = spin**2 * model.S2 + spin * (D_mod @ Gd) + np.diag(model.omega**2)
+    return Dt, Kt
+
+
+@dataclass
+class _Eigen:
+    poles: np.ndarray  # kept poles (m,)
+    V_top: np.ndarray  # (N, m)
+    U_bot: np.ndarray  # (N, m): R = diag(w/a) U_bot^H Phi^T
+    scale: np.ndarray  # (m,) = weight / a (weight 1 for complex, 1/2 for real poles)
+    diagnostics: dict
+
+
+class RollingTyre:
+    """A tyre rolling at constant spin: poles, Green's functions, receptance.
+
+    Parameters
+    ----------
+    model : RollingModel or ModalBasis
+        The reduced model (a basis is reduced with all nodes kept).
+    spin : float
+        Spin Omega, rad/s (> 0 for forward travel; the road moves at V = Omega R_roll).
+    alpha, beta : float
+        Rayleigh coefficients, 1/s and s (paper: 30 1/s, 1e-4 s).
+    zeta : float or (N,) array_like, optional
+        Modal damping ratios instead of Rayleigh damping.
+    damping_form : {"paper", "relative"}
+        The paper's D_mod P term (damps the absolute velocity), or damping of the velocity
+        relative to the rotating material (G1 replaced by G1 - E in that term).
+    allow_unstable : bool
+        If False (default) a pole with Re(s) > ``unstable_tol`` |s| raises
+        :class:`UnstablePoleError`.
+    cluster_tol : float
+        Relative distance below which poles are treated as one cluster when
+        biorthonormalising the left and right eigenvectors.
+    """
+
+    def __init__(
+        self,
+        model,
+        spin: float = 0.0,
+        *,
+        alpha: float = DEFAULT_ALPHA,
+        beta: float = DEFAULT_BETA,
+        zeta=None,
+        damping_form: str = "paper",
+        allow_unstable: bool = False,
+        unstable_tol: float = 1e-10,
+        cluster_tol: float = 1e-6,
+    ):
+        if isinstance(model, ModalBasis):
+            model = RollingModel.from_basis(model)
+        if not isinstance(model, RollingModel):
+            raise TypeError(f"expected a RollingModel or ModalBasis, got {type(model).__name__}")
+        spin = float(spin)
+        if not np.isfinite(spin):
+            raise ValueError(f"spin must be finite (rad/s), got {spin}")
+        self.model = model
+        self.spin = spin
+        self.alpha, self.beta, self.zeta = float(alpha), float(beta), zeta
+        self.damping_form = damping_form
+        self.D_mod = damping_matrix(model.omega, self.alpha, self.beta, zeta)
+        self.D_tilde, self.K_tilde = state_matrices(model, spin, self.D_mod, damping_form)
+        self._eig = _solve(self.D_tilde, self.K_tilde, cluster_tol)
+        unstable = self._eig.poles.real > unstable_tol * np.abs(self._eig.poles)
+        if np.any(unstable) and not allow_unstable:
+            s = self._eig.poles[unstable]
+            k = int(np.argmax(s.real))
+            raise UnstablePoleError(
+                f"unstable pole at spin {spin:.4g} rad/s ({self.speed / KMH:.4g} km/h): "
+                f"s = {s[k].real:.4g} {s[k].imag:+.4g}i 1/s ({abs(s[k].imag) / 2 / np.pi:.4g} "
+                f"Hz), {int(unstable.sum())} unstable pole(s) in all. Use skew_symmetrize=True, "
+                "more damping, a lower speed, or allow_unstable=True to inspect them",
+                s,
+            )
+        self.diagnostics = dict(self._eig.diagnostics)
+        self.diagnostics["n_unstable"] = int(np.sum(unstable))
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_speed(
+        cls, model, speed_kmh: float, rolling_radius: float | None = None, **kwargs
+    ) -> RollingTyre:
+        """Tyre rolling at ``speed_kmh`` (km/h) with ``Omega = V / rolling_radius`` (m)."""
+        if isinstance(model, ModalBasis):
+            model = RollingModel.from_basis(model)
+        r = float(rolling_radius or model.rolling_radius)
+        if not r > 0:
+            raise ValueError(f"rolling radius must be > 0 m, got {r}")
+        tyre = cls(model, spin=float(speed_kmh) * KMH / r, **kwargs)
+        tyre._rolling_radius = r
+        return tyre
+
+    @property
+    def rolling_radius(self) -> float:
+        """Rolling radius, m."""
+        return getattr(self, "_rolling_radius", self.model.rolling_radius)
+
+    @property
+    def speed(self) -> float:
+        """Travel speed V = Omega R_roll, m/s."""
+        return self.spin * self.rolling_radius
+
+    @property
+    def speed_kmh(self) -> float:
+        """Travel speed, km/h."""
+        return self.speed / KMH
+
+    @property
+    def poles(self) -> np.ndarray:
+        """Kept poles (one of each conjugate pair, plus real poles), 1/s."""
+        return self._eig.poles
+
+    def eigenfrequencies(self) -> np.ndarray:
+        """Damped eigenfrequencies |Im s| / 2 pi of the oscillatory poles, Hz, ascending
+        (Eulerian frame)."""
+        s = self.poles
+        f = np.abs(s.imag[s.imag > 0]) / (2 * np.pi)
+        return np.sort(f)
+
+    # ------------------------------------------------------------------ factors
+    def modal_factors(self, response, excitation) -> tuple[np.ndarray, np.ndarray]:
+        """``(L, R)`` with g(t) = 2 Re(L diag(exp(poles t)) R).
+
+        Parameters
+        ----------
+        response, excitation : list of (node_id, "x"|"y"|"z")
+            Basis node ids kept by the model.
+
+        Returns
+        -------
+        L : (n_r, m) complex ndarray, m/sqrt(kg)
+        R : (m, n_e) complex ndarray, 1/(sqrt(kg) s)
+        """
+        pr = self.model.dof_rows(response)
+        pe = self.model.dof_rows(excitation)
+        return self._factors(pr, pe)
+
+    def _factors(self, pr: np.ndarray, pe: np.ndarray):
+        L = pr @ self._eig.V_top
+        R = self._eig.scale[:, None] * (self._eig.U_bot.conj().T @ pe.T)
+        return L, R
+
+    def contact_factors(self, direction: str = "z"):
+        """``(poles, L, R)`` for the contact nodes of the model in one direction."""
+        if self.model.contact_nodes.size == 0:
+            raise ValueError("the model has no contact nodes (basis.contact_nodes is empty)")
+        d = ModalBasis.direction_index(direction)
+        rows = self.model.phi[self.model.contact_index, d]
+        L, R = self._factors(rows, rows)
+        return self.poles.copy(), L, R
+
+    def green(self, response, excitation, *, chunk_elements: int = 4_000_000):
+        """Green's functions g_jl(Omega, t) between the given DOFs (Eq. 25-28).
+
+        Returns
+        -------
+        GreenFunction
+            Callable on a time array t (s) -> (nt, n_r, n_e) array, m/(N s) (displacement per
+            unit impulse).
+        """
+        from ._green import GreenFunction
+
+        L, R = self.modal_factors(response, excitation)
+        return GreenFunction(
+            self.poles,
+            L,
+            R,
+            response=list(response),
+            excitation=list(excitation),
+            chunk_elements=chunk_elements,
+        )
+
+    def receptance(self, freq_hz, response, excitation, *, method: str = "modal"):
+        """Receptance H(omega, Omega) of Eq. (12), m/N, on any frequency grid (Hz).
+
+        ``method="modal"`` sums the poles (fast); ``"direct"`` solves
+        ``(-w^2 I + i w D~ + K~)^-1`` at each frequency (independent check).
+
+        Returns
+        -------
+        (nf, n_r, n_e) complex ndarray
+        """
+        f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+        w = 2 * np.pi * f
+        pr = self.model.dof_rows(response)
+        pe = self.model.dof_rows(excitation)
+        if method == "direct":
+            N = self.model.n_modes
+            out = np.empty((w.size, pr.shape[0], pe.shape[0]), complex)
+            for k, wk in enumerate(w):
+                Z = -(wk**2) * np.eye(N) + 1j * wk * self.D_tilde + self.K_tilde
+                out[k] = pr @ np.linalg.solve(Z, pe.T)
+            return out
+        if method != "modal":
+            raise ValueError(f"method must be 'modal' or 'direct', got {method!r}")
+        L, R = self._factors(pr, pe)
+        s = self.poles
+        iw = 1j * w[:, None]
+        a = 1.0 / (iw - s[None, :])
+        b = 1.0 / (iw - s.conj()[None, :])
+        return np.einsum("rm,fm,me->fre", L, a, R) + np.einsum(
+            "rm,fm,me->fre", L.conj(), b, R.conj()
+        )
+
+    def static_compliance(self, response, excitation) -> np.ndarray:
+        """Static compliance -2 Re(L diag(1/s) R) of the rolling tyre, m/N."""
+        L, R = self.modal_factors(response, excitation)
+        return -2.0 * np.real((L / self.poles[None, :]) @ R)
+
+    def __repr__(self) -> str:
+        return (
+            f"RollingTyre({self.model.name or 'model'}, spin={self.spin:.4g} rad/s, "
+            f"{self.model.n_modes} modes, {self.poles.size} kept poles)"
+        )
+
+
+def _solve(Dt: np.ndarray, Kt: np.ndarray, cluster_tol: float) -> _Eigen:
+    N = Dt.shape[0]
+    C = np.zeros((2 * N, 2 * N))
+    C[:N, N:] = np.eye(N)
+    C[N:, :N] = -Kt
+    C[N:, N:] = -Dt
+    s, U, V = sla.eig(C, left=True, right=True)
+    # U^H C = s U^H ; a_r = u_r^H v_r ; biorthonormalise within clusters of close poles
+    Y = U.conj().T @ V
+    a = np.diag(Y).copy()
+    scale_s = np.maximum(np.abs(s), 1.0)
+    clusters = _clusters(s, cluster_tol)
+    # Within a cluster replace U^H by Y_cc^-1 U_c^H so that W^T A V is the identity there
+    Uh = U.conj().T
+    for c in clusters:
+        Uh[c] = np.linalg.solve(Y[np.ix_(c, c)], Uh[c])
+        a[c] = 1.0
+    Y2 = Uh @ V
+    d = np.abs(np.diag(Y2))
+    off = np.abs(Y2 - np.diag(np.diag(Y2)))
+    offdiag = float(off.max() / d.max()) if d.size else 0.0
+    # conjugate-pair reduction: keep Im > 0; real poles carry weight 1/2
+    tol_real = 1e-12 * scale_s
+    pos = s.imag > tol_real
+    real = np.abs(s.imag) <= tol_real
+    if 2 * int(pos.sum()) + int(real.sum()) != 2 * N:
+        raise RuntimeError("poles do not come in conjugate pairs: the state matrix is not real?")
+    keep = np.flatnonzero(pos | real)
+    keep_sorted = keep[np.argsort(np.abs(s[keep].imag) + 1e-300 * np.abs(s[keep].real))]
+    weight = np.where(real[keep_sorted], 0.5, 1.0)
+    Uh_keep = Uh[keep_sorted]
+    # rows of U^H: R = diag(weight / a) (U^H)_bottom Phi^T ; store U_bot = (U^H)_bottom^H
+    U_bot = Uh_keep[:, N:].conj().T
+    diagnostics = {
+        "offdiag_WAV": offdiag,
+        "n_clusters": len(clusters),
+        "largest_cluster": max((len(c) for c in clusters), default=1),
+        "n_real_poles": int(real.sum()),
+        "min_abs_a": float(np.min(np.abs(a))),
+        "max_re_pole": float(np.max(s.real)),
+    }
+    return _Eigen(
+        poles=s[keep_sorted],
+        V_top=V[:N, keep_sorted],
+        U_bot=U_bot,
+        scale=weight / a[keep_sorted],
+        diagnostics=diagnostics,
+    )
+
+
+def _clusters(s: np.ndarray, tol: float) -> list[np.ndarray]:
+    """Groups (size > 1) of poles closer than ``tol * max(|s|, 1)`` to each other."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    scale = np.maximum(np.abs(s), 1.0)
+    close = np.abs(s[:, None] - s[None, :]) <= tol * np.maximum(scale[:, None], scale[None, :])
+    n_comp, labels = connected_components(csr_matrix(close), directed=False)
+    counts = np.bincount(labels, minlength=n_comp)
+    return [np.flatnonzero(labels == c) for c in np.flatnonzero(counts > 1)]
