@@ -1,8 +1,7 @@
-"""``python -m contactsim`` runs the command-line interface."""
+"""``python -m contactsim``."""
 
 import sys
 
 from .cli import main
 
-if __name__ == "__main__":
-    sys.exit(main())
+sys.exit(main())
