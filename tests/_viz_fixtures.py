@@ -141,3 +141,75 @@ def read_rrd(path):
         e["rows"].sort(key=lambda kv: kv[0])
         e["time"] = np.array([r[0] for r in e["rows"]])
     return out
+
+
+def analytic_ring(n_nodes=120, radius=0.3, n_max=6, f0=80.0, df=12.0, contact_deg=15.0):
+    """An in-plane ring of point masses with exact radial Fourier modes (mass-normalised).
+
+    Mode pairs cos(n theta), sin(n theta) of the radial direction for n = 0..n_max, with
+    frequencies f0 + df n^2 Hz (a small split between the pair keeps them ascending);
+    contact nodes are those within contact_deg of the bottom. Uniform grid, one line.
+    """
+    from contactsim.basis import ModalBasis
+
+    th = 2 * np.pi * np.arange(n_nodes) / n_nodes
+    th = np.angle(np.exp(1j * th))
+    nodes = np.column_stack([-radius * np.sin(th), 0 * th, -radius * np.cos(th)])
+    er = np.column_stack([-np.sin(th), 0 * th, -np.cos(th)])
+    m = 0.05
+    modes, freqs = [], []
+    for n in range(n_max + 1):
+        shapes = (
+            [np.ones_like(th) / np.sqrt(m * n_nodes)]
+            if n == 0
+            else [
+                np.cos(n * th) * np.sqrt(2 / (m * n_nodes)),
+                np.sin(n * th) * np.sqrt(2 / (m * n_nodes)),
+            ]
+        )
+        for k, sh in enumerate(shapes):
+            modes.append(er * sh[:, None])
+            freqs.append(f0 + df * n**2 + 0.01 * k)
+    modes = np.stack(modes, axis=-1)
+    cn = np.flatnonzero(np.abs(th) <= np.radians(contact_deg))
+    return ModalBasis(
+        nodes=nodes,
+        omega=2 * np.pi * np.array(freqs),
+        modes=modes,
+        mass=np.full(n_nodes, m),
+        section=np.zeros(n_nodes, dtype=int),
+        contact_nodes=cn,
+        contact_area=np.full(cn.size, radius * 2 * np.pi / n_nodes * 0.1),
+        road_z=-radius,
+        rolling_radius_m=radius,
+        name="analytic-ring",
+    )
+
+
+def result_for(basis, nt=100, dt=1e-4, speed_kmh=60.0):
+    """A stand-in result whose contact nodes are the basis' contact nodes."""
+    cn = basis.contact_nodes
+    xy = basis.nodes[cn][:, :2]
+    z = basis.nodes[cn, 2]
+    t = np.arange(nt) * dt
+    f = (
+        np.clip(1 - (xy[:, 0] / 0.05) ** 2, 0, None)[None, :]
+        * (1 + 0.1 * np.sin(900 * t))[:, None]
+        * 100.0
+    )
+    disp = 1e-5 * np.cos(700 * t)[:, None] * np.ones(len(cn))
+    tot = f.sum(1)
+    cx = (f * xy[:, 0]).sum(1) / tot
+    return StandInResult(
+        t=t,
+        node_force=f,
+        node_disp=disp,
+        total_force=tot,
+        centroid=np.column_stack([cx, 0 * cx]),
+        contact_area=(f > 0).sum(1) * 1e-4,
+        residual=np.zeros(nt),
+        iterations=np.ones(nt, dtype=int),
+        node_xy=xy,
+        node_z=z,
+        params={"speed_kmh": speed_kmh, "road_z": basis.road_z},
+    )

@@ -218,3 +218,37 @@ def test_spawn_without_display_is_a_clear_error(tmp_path, result, monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(RuntimeError, match="no display available"):
         log_result(result, spawn=True)
+
+
+def test_campbell_panel_equals_rolling_tyre(tmp_path):
+    from _viz_fixtures import analytic_ring, result_for
+    from contactsim.rolling import RollingModel, campbell
+
+    basis = analytic_ring()
+    model = RollingModel.from_basis(basis)
+    res = result_for(basis)
+    path = tmp_path / "campbell.rrd"
+    speeds = (0.0, 50.0, 100.0)
+    st = log_result(res, path, tyre=model, campbell_speeds_kmh=speeds, campbell_modes=8)
+    d = read_rrd(path)
+    assert {"/campbell/frequencies", "/campbell/diagram", "/tyre/surface"} <= set(d)
+    rows = d["/campbell/frequencies"]["rows"]
+    np.testing.assert_array_equal(d["/campbell/frequencies"]["time"], [0, 50, 100])
+    ref = campbell(model, speeds, n_freq=8)["frequencies_hz"]
+    got = np.array([r[1]["Scalars:scalars"] for r in rows])
+    np.testing.assert_allclose(got, ref, rtol=1e-12, err_msg="Campbell series vs campbell()")
+    # physics sanity of the stand-in: the n = 1 pair splits with speed (Doppler/Coriolis)
+    assert got[2, 2] - got[2, 1] > got[0, 2] - got[0, 1] + 1.0
+    png = np.asarray(d["/campbell/diagram"]["static"]["EncodedImage:blob"][0]).ravel()
+    assert bytes(png[:8].astype(np.uint8)) == b"\x89PNG\r\n\x1a\n"
+    assert st.campbell_seconds > 0 and st.colour_quantity == "pressure_Pa"
+    # an in-plane ring is extruded across its tread width: each contact node twice
+    v = np.array(d["/tyre/surface"]["rows"][5][1]["Mesh3D:vertex_positions"])
+    assert st.stride == 10
+    z = res.node_z + res.node_disp[50]
+    for j in range(len(z)):
+        near = np.abs(v[:, 0] - res.node_xy[j, 0]) < 1e-6
+        assert near.sum() == 2 and np.allclose(v[near, 2], z[j], atol=1e-7), j
+    width = np.ptp(v[:, 1])
+    arc = 0.3 * 2 * np.pi / 120
+    np.testing.assert_allclose(width, arc * 0.1 / arc, rtol=1e-6, err_msg="area / arc spacing")

@@ -326,31 +326,62 @@ def _match(points_xy: np.ndarray, targets_xy: np.ndarray, what: str, tol: float)
 
 
 def _tyre_mesh(tyre, node_xy: np.ndarray, window: float):
-    """Tread mesh near the contact zone and the link from result contact nodes to it."""
+    """Tread mesh near the contact zone and the link from result contact nodes to it.
+
+    Returns (vertices (nv, 3), triangles (ntri, 3), vertex rows of each result contact node
+    (nc, r), tributary area of each result contact node (nc,) or None, road_z). A tyre with
+    a single tread line (an in-plane ring) is extruded across its tread width (contact
+    area / spacing), r = 2; otherwise r = 1.
+    """
     from scipy.spatial import Delaunay
 
     pos, ref, th, cand, cn, area, road_z = _tyre_parts(tyre)
-    keep = cand[np.abs(np.angle(np.exp(1j * th[cand]))) <= window]
-    spacing = (
-        float(np.median(np.diff(np.unique(np.round(node_xy[:, 0], 6)))))
-        if len(node_xy) > 2
-        else 0.01
-    )
+    wrapped = np.abs(np.angle(np.exp(1j * th)))
+    bottom = cand[pos[cand, 2] < 0.5 * (pos[:, 2].min() + pos[:, 2].max())]
+    ux = np.unique(np.round(node_xy[:, 0], 6))
+    spacing = float(np.median(np.diff(ux))) if ux.size > 1 else 0.01
     tol = max(1e-3, 0.45 * spacing)
-    vert_of_node = _match(node_xy, pos[keep][:, :2], "tread node", tol)
+    # the window always covers the result's contact nodes (plus 1.5 node spacings)
+    hit = bottom[_match(node_xy, pos[bottom][:, :2], "tread node", tol)]
+    uth = np.unique(np.round(th[bottom], 9))
+    dth = float(np.median(np.diff(uth))) if uth.size > 1 else 0.0
+    window = max(window, float(wrapped[hit].max()) + 1.5 * dth)
+    keep = cand[wrapped[cand] <= window]
+    if len(keep) < 2:
+        raise ValueError("fewer than 2 tread nodes near the contact zone: cannot mesh")
+    vert_of_node = _match(node_xy, pos[keep][:, :2], "tread node", tol)[:, None]
     node_area = None
     if cn is not None and area is not None and len(area) == len(cn):
         j = _match(node_xy, pos[cn][:, :2], "contact node", tol)
         node_area = area[j]
     radius = float(np.median(np.hypot(ref[keep, 0], ref[keep, 2])))
-    uv = np.column_stack([radius * np.angle(np.exp(1j * th[keep])), ref[keep, 1]])
-    if len(keep) < 3:
-        raise ValueError("fewer than 3 tread nodes near the contact zone: cannot mesh")
+    u = radius * np.angle(np.exp(1j * th[keep]))
+    verts = pos[keep]
+    if np.ptp(ref[keep, 1]) < 1e-6:  # one line: extrude across the tread width
+        order = np.argsort(u)
+        width = (
+            float(np.median(node_area) / (radius * dth))
+            if node_area is not None and (dth > 0)
+            else 0.1 * radius
+        )
+        n = len(keep)
+        rank = np.empty(n, dtype=int)
+        rank[order] = np.arange(n)
+        verts = np.concatenate([verts[order], verts[order]])
+        verts[:n, 1] -= width / 2
+        verts[n:, 1] += width / 2
+        a = np.arange(n - 1)
+        tri = np.concatenate(
+            [np.stack([a, a + 1, a + n], 1), np.stack([a + 1, a + n + 1, a + n], 1)]
+        )
+        r = rank[vert_of_node[:, 0]]
+        return verts, tri.astype(np.uint32), np.stack([r, r + n], 1), node_area, road_z
+    uv = np.column_stack([u, ref[keep, 1]])
     tri = Delaunay(uv).simplices
     e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
     le = np.linalg.norm(uv[e[:, 0]] - uv[e[:, 1]], axis=1).reshape(3, -1).max(axis=0)
     good = le <= 3.0 * np.median(le)
-    return pos[keep], tri[good].astype(np.uint32), vert_of_node, node_area, road_z
+    return verts, tri[good].astype(np.uint32), vert_of_node, node_area, road_z
 
 
 # ----------------------------------------------------------------------------- campbell
@@ -383,7 +414,7 @@ def campbell_data(
     freqs_hz : (ns, n_modes) array, Hz, ascending per row (NaN pads missing modes)
     notes : list of str, one per speed that failed (e.g. unstable poles)
     """
-    from ..rolling import RollingModel, RollingTyre
+    from ..rolling import RollingModel, RollingTyre, UnstablePoleError
 
     model = getattr(tyre, "model", tyre)
     if not hasattr(model, "G1"):
@@ -393,7 +424,7 @@ def campbell_data(
         try:
             rt = RollingTyre.from_speed(model, float(v), rolling_radius=rolling_radius, **tyre_kw)
             f = np.sort(np.asarray(rt.eigenfrequencies(), dtype=float))
-        except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
+        except (UnstablePoleError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
             notes.append(f"{v:g} km/h skipped: {exc}")
             continue
         f = f[f > 0][:n_modes]
@@ -507,9 +538,10 @@ def log_result(
     tyre : RollingModel, ModalBasis or RollingTyre, optional
         Adds ``/tyre/surface`` (pressure from its tributary contact areas) and the Campbell
         data. Its contact nodes must coincide in (x, y) with ``result.node_xy``.
-    road : callable or object, optional
-        Road heights ``h(xi, y)`` in m (or an object with ``.height(xi, y)``), with road
-        coordinate ``xi = x + V t + xi0``; without it the strip is the flat plane ``road_z``.
+    road : contactsim.roads.Road, spec str, or callable, optional
+        Road heights ``h(xi, y)`` in m (``Road.height``, a spec for ``road_from_spec``, or
+        any callable), at road coordinate ``xi = x + V t + xi0`` clipped to the road's
+        ``xi_range``; without it the strip is the flat plane ``road_z``.
     nodes : sequence of int or dict, optional
         Contact-node indices (columns of ``node_disp``) for displacement series, or a
         {label: index} dict; default centre, leading, trailing and lateral nodes.
@@ -544,6 +576,10 @@ def log_result(
     labels = _node_labels(nodes, nc, a["node_xy"])
     params = a["params"]
     speed = _speed_m_s(params)
+    if isinstance(road, str):
+        from ..roads import road_from_spec
+
+        road = road_from_spec(road)
     hfun = _road_height_fn(road)
     if hfun is not None and speed is None:
         raise ValueError(
@@ -684,7 +720,11 @@ def log_result(
     else:
         xi0 = float(params.get("xi0_m", params.get("xi0", 0.0)) or 0.0)
         xi = gx[None, :] + speed * t[idx][:, None] + xi0
-        h = np.asarray(hfun(xi.ravel(), np.tile(gy, nf)), dtype=float).reshape(nf, -1)
+        yy = np.tile(gy, nf)
+        # the strip reaches past the patch: keep it on the road's data (edges repeat)
+        xi = _clip_range(xi, getattr(road, "xi_range", None))
+        yy = _clip_range(yy, getattr(road, "y_range", None))
+        h = np.asarray(hfun(xi.ravel(), yy), dtype=float).reshape(nf, -1)
         if not np.all(np.isfinite(h)):
             raise ValueError("the road returned NaN/Inf heights under the logged strip")
         verts = np.empty((nf, len(gx), 3), dtype=np.float32)
@@ -709,11 +749,12 @@ def log_result(
         vpos, vtri, vnode, _, _ = mesh
         nv = len(vpos)
         vv = np.repeat(vpos[None, :, :].astype(np.float32), nf, axis=0)
-        vv[:, vnode, 2] = (a["node_z"][None, :] + disp_scale * a["node_disp"][idx]).astype(
-            np.float32
-        )
+        zz = (a["node_z"][None, :] + disp_scale * a["node_disp"][idx]).astype(np.float32)
+        cq = colormap(qf, 0.0, hi)
         vcol = np.tile(GREY, (nf, nv, 1))
-        vcol[:, vnode] = colormap(qf, 0.0, hi)
+        for r in range(vnode.shape[1]):
+            vv[:, vnode[:, r], 2] = zz
+            vcol[:, vnode[:, r]] = cq
         rec.log("/tyre/surface", rr.Mesh3D.from_fields(triangle_indices=vtri), static=True)
         rec.send_columns(
             "/tyre/surface",
@@ -760,6 +801,16 @@ def log_result(
     if stats.path is not None and stats.path.exists():
         stats.file_bytes = stats.path.stat().st_size
     return stats
+
+
+def _clip_range(v: np.ndarray, rng) -> np.ndarray:
+    """Clip to a (lo, hi) range whose ends may be None or infinite; None range: unchanged."""
+    if rng is None:
+        return v
+    lo, hi = rng
+    lo = -np.inf if lo is None else float(lo)
+    hi = np.inf if hi is None else float(hi)
+    return np.clip(v, lo, hi)
 
 
 def _spacing(xy: np.ndarray) -> float:
