@@ -16,6 +16,7 @@ SUBCOMMANDS = [
     "green",
     "campbell",
     "view",
+    "report",
 ]
 
 

@@ -351,6 +351,8 @@ def assess(m: dict[str, Any]) -> list[Verdict]:
             r2 = gl["init_peak_g22"] / gu["init_peak_g22"]
             txt += f", g22 (0.038 m off-centre) {r2:.2f}"
             ok = ok and r2 < r1
+        else:
+            txt += " (node 2 not available: the centre-line part is not checked)"
         out.append(
             Verdict(
                 "Fig. 7: loading softens the patch: larger point responses, most on the "
@@ -377,10 +379,11 @@ def assess(m: dict[str, Any]) -> list[Verdict]:
             Verdict(
                 "Fig. 7 vs 6: rotation makes g33 and g44 differ much more for the loaded tyre, "
                 "growing with speed",
-                al[1] > au[1] and al[1] > al[0],
+                bool(al[1] > 2.0 * au[1] and al[1] > al[0] and al[1] > 1e-3),
                 f"max|g33-g44|/max|g33| at 60/100 km/h: unloaded {au[0]:.3f}/{au[1]:.3f}, loaded "
                 f"{al[0]:.3f}/{al[1]:.3f}",
-                "loaded asymmetry > unloaded at 100 km/h and growing from 60 to 100 km/h",
+                "loaded asymmetry at 100 km/h > 2x the unloaded one and > 0.1 %, and growing "
+                "from 60 to 100 km/h",
             )
         )
         l100 = g["loaded"][100.0]

@@ -418,7 +418,7 @@ def campbell_data(
 
     model = getattr(tyre, "model", tyre)
     if not hasattr(model, "G1"):
-        model = RollingModel.from_basis(model)
+        model = RollingModel.from_basis(model, nodes="contact")  # rows do not matter here
     ok, rows, notes = [], [], []
     for v in np.asarray(speeds_kmh, dtype=float):
         try:
