@@ -1,0 +1,504 @@
+"""Numba kernels of the contact loop: LCP solvers and the three engines.
+
+Private: they take arrays and scalars only, write into preallocated outputs and never
+validate. The public wrappers (:mod:`._lcp`, :mod:`._simulate`) check inputs and build the
+results; :mod:`._reference` holds a slow NumPy twin of every kernel.
+
+Shared conventions of the engine kernels (CONVENTIONS section 5), for output rows
+``n0 <= n < n1`` (row 0 is the static start and is not computed here):
+
+- ``ubar``: displacement (m, +z up) at step n from everything but the unknown force of step
+  n; then ``u_n = ubar + C_s df_n``.
+- ``gap = b + ubar - h_n + C (f - f0)`` with ``b = z_static - road_z``, ``C = C_s + C_tread``;
+  the LCP is ``gap = q + C f >= 0, f >= 0, f gap = 0`` with ``q = b + ubar - h_n - C f0``.
+- ``method``: 0 principal pivoting (block, Judice-Pires safeguard), 1 projected Gauss-Seidel.
+- Return value: 0 when all rows were computed, else the row at which the LCP failed.
+  ``progress[0]`` holds the last completed row at every moment.
+"""
+
+from __future__ import annotations
+
+import cmath
+
+import numpy as np
+from numba import njit
+
+from .._config import NJIT_FLAGS
+
+BPP = 0
+PGS = 1
+
+
+@njit(**NJIT_FLAGS)
+def _natural_residual(C, f, w):
+    res = 0.0
+    for i in range(f.size):
+        v = f[i] * C[i, i]
+        if w[i] < v:
+            v = w[i]
+        if abs(v) > res:
+            res = abs(v)
+    return res
+
+
+@njit(**NJIT_FLAGS)
+def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+    """Block principal pivoting with Murty's single-pivot safeguard (finite for P-matrices).
+
+    ``act`` (bool, in/out) is the warm-start active set; ``cidx``/``cn``/``cinv`` cache the
+    inverse of the last principal submatrix used. Returns ``(iterations, residual)``;
+    iterations < 0 when the cap was reached.
+    """
+    n = q.size
+    scale = 0.0
+    for i in range(n):
+        if abs(q[i]) > scale:
+            scale = abs(q[i])
+    if scale == 0.0:
+        scale = 1.0
+    eps = tol * scale
+    idx = np.empty(n, np.int64)
+    best = n + 1
+    tries = 3
+    for it in range(1, max_iter + 1):
+        na = 0
+        for i in range(n):
+            if act[i]:
+                idx[na] = i
+                na += 1
+        same = cn[0] == na
+        if same:
+            for a in range(na):
+                if cidx[a] != idx[a]:
+                    same = False
+                    break
+        if (not same) and na > 0:
+            sub = np.empty((na, na))
+            for a in range(na):
+                for c in range(na):
+                    sub[a, c] = C[idx[a], idx[c]]
+            cinv[:na, :na] = np.linalg.inv(sub)
+            for a in range(na):
+                cidx[a] = idx[a]
+            cn[0] = na
+        for i in range(n):
+            f[i] = 0.0
+        for a in range(na):
+            acc = 0.0
+            for c in range(na):
+                acc += cinv[a, c] * q[idx[c]]
+            f[idx[a]] = -acc
+        nviol = 0
+        last = -1
+        for i in range(n):
+            if act[i]:
+                w[i] = 0.0
+                if f[i] * C[i, i] < -eps:
+                    nviol += 1
+                    last = i
+            else:
+                acc = q[i]
+                for a in range(na):
+                    acc += C[i, idx[a]] * f[idx[a]]
+                w[i] = acc
+                if acc < -eps:
+                    nviol += 1
+                    last = i
+        if nviol == 0:
+            return it, _natural_residual(C, f, w)
+        if nviol < best or tries > 0:
+            if nviol < best:
+                best = nviol
+                tries = 3
+            else:
+                tries -= 1
+            for i in range(n):
+                if act[i]:
+                    if f[i] * C[i, i] < -eps:
+                        act[i] = False
+                elif w[i] < -eps:
+                    act[i] = True
+        else:
+            act[last] = not act[last]
+    return -max_iter, _natural_residual(C, f, w)
+
+
+@njit(**NJIT_FLAGS)
+def _lcp_pgs(C, q, f, w, tol, max_iter):
+    """Projected Gauss-Seidel from the warm start ``f`` (converges for diagonally dominant C).
+
+    Stops when no force changes by more than ``tol * max|q|`` in gap units (m).
+    """
+    n = q.size
+    scale = 0.0
+    for i in range(n):
+        if abs(q[i]) > scale:
+            scale = abs(q[i])
+    if scale == 0.0:
+        scale = 1.0
+    eps = tol * scale
+    it = 0
+    dmax = 0.0
+    while it < max_iter:
+        it += 1
+        dmax = 0.0
+        for i in range(n):
+            acc = q[i]
+            for j in range(n):
+                acc += C[i, j] * f[j]
+            fn = f[i] - acc / C[i, i]
+            if fn < 0.0:
+                fn = 0.0
+            d = abs(fn - f[i]) * C[i, i]
+            if d > dmax:
+                dmax = d
+            f[i] = fn
+        if dmax <= eps:
+            break
+    for i in range(n):
+        acc = q[i]
+        for j in range(n):
+            acc += C[i, j] * f[j]
+        w[i] = acc
+    res = _natural_residual(C, f, w)
+    if dmax > eps:
+        return -it, res
+    return it, res
+
+
+@njit(**NJIT_FLAGS)
+def _lcp(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+    if method == PGS:
+        it, res = _lcp_pgs(C, q, f, w, tol, max_iter)
+        for i in range(f.size):
+            act[i] = f[i] > 0.0
+        return it, res
+    return _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+
+
+@njit(**NJIT_FLAGS)
+def _step_tail(
+    n,
+    ubar,
+    hrow,
+    b,
+    Cf0,
+    C,
+    Cs,
+    f0,
+    f,
+    w,
+    q,
+    df,
+    act,
+    cidx,
+    cn,
+    cinv,
+    method,
+    tol,
+    max_iter,
+    F,
+    U,
+    RES,
+    IT,
+):
+    """LCP of row n from ``ubar``; stores f, u, residual and iterations. Returns ok flag."""
+    nc = f.size
+    for i in range(nc):
+        q[i] = b[i] + ubar[i] - hrow[i] - Cf0[i]
+    it, res = _lcp(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    for i in range(nc):
+        df[i] = f[i] - f0[i]
+    for i in range(nc):
+        acc = ubar[i]
+        for j in range(nc):
+            acc += Cs[i, j] * df[j]
+        U[n, i] = acc
+        F[n, i] = f[i]
+    RES[n] = res
+    IT[n] = it
+    return it > 0
+
+
+@njit(**NJIT_FLAGS)
+def _run_recursive(
+    n0,
+    n1,
+    heights,
+    E,
+    c0,
+    c1,
+    Lr,
+    Li,
+    Rr,
+    Ri,
+    zr,
+    zi,
+    rdr,
+    rdi,
+    b,
+    Cf0,
+    C,
+    Cs,
+    f0,
+    f,
+    act,
+    cidx,
+    cn,
+    cinv,
+    method,
+    tol,
+    max_iter,
+    F,
+    U,
+    RES,
+    IT,
+    progress,
+):
+    """Exact FOH recursion; state ``z = zr + i zi`` and ``R df_{n-1} = rdr + i rdi`` in/out."""
+    nc = f.size
+    m = E.size
+    ubar = np.empty(nc)
+    q = np.empty(nc)
+    w = np.empty(nc)
+    df = np.empty(nc)
+    for n in range(n0, n1):
+        # predictor: z <- exp(s dt) z + c0 R df_{n-1}
+        for r in range(m):
+            er = E[r].real
+            ei = E[r].imag
+            ar = c0[r].real
+            ai = c0[r].imag
+            pr = er * zr[r] - ei * zi[r] + ar * rdr[r] - ai * rdi[r]
+            pi = er * zi[r] + ei * zr[r] + ar * rdi[r] + ai * rdr[r]
+            zr[r] = pr
+            zi[r] = pi
+        for i in range(nc):
+            acc = 0.0
+            for r in range(m):
+                acc += Lr[i, r] * zr[r] - Li[i, r] * zi[r]
+            ubar[i] = 2.0 * acc
+        ok = _step_tail(
+            n,
+            ubar,
+            heights[n - n0],
+            b,
+            Cf0,
+            C,
+            Cs,
+            f0,
+            f,
+            w,
+            q,
+            df,
+            act,
+            cidx,
+            cn,
+            cinv,
+            method,
+            tol,
+            max_iter,
+            F,
+            U,
+            RES,
+            IT,
+        )
+        if not ok:
+            return n
+        # corrector: z += c1 R df_n
+        for r in range(m):
+            accr = 0.0
+            acci = 0.0
+            for j in range(nc):
+                accr += Rr[r, j] * df[j]
+                acci += Ri[r, j] * df[j]
+            rdr[r] = accr
+            rdi[r] = acci
+            ar = c1[r].real
+            ai = c1[r].imag
+            zr[r] += ar * accr - ai * acci
+            zi[r] += ar * acci + ai * accr
+        progress[0] = n
+    return 0
+
+
+@njit(**NJIT_FLAGS)
+def _run_table(
+    n0,
+    n1,
+    heights,
+    H,
+    hist,
+    ubase,
+    dfs,
+    b,
+    Cf0,
+    C,
+    Cs,
+    f0,
+    f,
+    act,
+    cidx,
+    cn,
+    cinv,
+    method,
+    tol,
+    max_iter,
+    F,
+    U,
+    RES,
+    IT,
+    progress,
+):
+    """Convolution with the stored table ``H`` (K+1, nc, nc); ``hist`` (K, nc) ring buffer
+    of ``df_j - df_s`` at slot ``j % K``."""
+    nc = f.size
+    K = hist.shape[0]
+    ubar = np.empty(nc)
+    q = np.empty(nc)
+    w = np.empty(nc)
+    df = np.empty(nc)
+    for n in range(n0, n1):
+        for i in range(nc):
+            ubar[i] = ubase[i]
+        kmax = K if n > K else n
+        for k in range(1, kmax + 1):
+            x = hist[(n - k) % K]
+            for i in range(nc):
+                acc = 0.0
+                for j in range(nc):
+                    acc += H[k, i, j] * x[j]
+                ubar[i] += acc
+        ok = _step_tail(
+            n,
+            ubar,
+            heights[n - n0],
+            b,
+            Cf0,
+            C,
+            Cs,
+            f0,
+            f,
+            w,
+            q,
+            df,
+            act,
+            cidx,
+            cn,
+            cinv,
+            method,
+            tol,
+            max_iter,
+            F,
+            U,
+            RES,
+            IT,
+        )
+        if not ok:
+            return n
+        slot = n % K
+        for j in range(nc):
+            hist[slot, j] = df[j] - dfs[j]
+        progress[0] = n
+    return 0
+
+
+@njit(**NJIT_FLAGS)
+def _run_direct(
+    n0,
+    n1,
+    heights,
+    poles,
+    bw,
+    dt,
+    Lr,
+    Li,
+    Rr,
+    Ri,
+    hist,
+    ubase,
+    dfs,
+    b,
+    Cf0,
+    C,
+    Cs,
+    f0,
+    f,
+    act,
+    cidx,
+    cn,
+    cinv,
+    method,
+    tol,
+    max_iter,
+    F,
+    U,
+    RES,
+    IT,
+    progress,
+):
+    """Convolution with Eq. (26) evaluated on demand: ``H_k x = 2 Re(L diag(w_k) (R x))``,
+    ``w_k = exp(s (k-1) dt) bw`` (``bw = c0 + c1 exp(s dt)``); only the force history is
+    stored."""
+    nc = f.size
+    m = poles.size
+    K = hist.shape[0]
+    ubar = np.empty(nc)
+    q = np.empty(nc)
+    w = np.empty(nc)
+    df = np.empty(nc)
+    yr = np.empty(m)
+    yi = np.empty(m)
+    for n in range(n0, n1):
+        for r in range(m):
+            yr[r] = 0.0
+            yi[r] = 0.0
+        kmax = K if n > K else n
+        for k in range(1, kmax + 1):
+            x = hist[(n - k) % K]
+            for r in range(m):
+                accr = 0.0
+                acci = 0.0
+                for j in range(nc):
+                    accr += Rr[r, j] * x[j]
+                    acci += Ri[r, j] * x[j]
+                wk = cmath.exp(poles[r] * ((k - 1) * dt)) * bw[r]
+                yr[r] += wk.real * accr - wk.imag * acci
+                yi[r] += wk.real * acci + wk.imag * accr
+        for i in range(nc):
+            acc = 0.0
+            for r in range(m):
+                acc += Lr[i, r] * yr[r] - Li[i, r] * yi[r]
+            ubar[i] = ubase[i] + 2.0 * acc
+        ok = _step_tail(
+            n,
+            ubar,
+            heights[n - n0],
+            b,
+            Cf0,
+            C,
+            Cs,
+            f0,
+            f,
+            w,
+            q,
+            df,
+            act,
+            cidx,
+            cn,
+            cinv,
+            method,
+            tol,
+            max_iter,
+            F,
+            U,
+            RES,
+            IT,
+        )
+        if not ok:
+            return n
+        slot = n % K
+        for j in range(nc):
+            hist[slot, j] = df[j] - dfs[j]
+        progress[0] = n
+    return 0

@@ -1,0 +1,147 @@
+"""Linear complementarity problems of the contact step: find ``f`` with
+
+``w = q + C f >= 0, f >= 0, f_i w_i = 0`` for a P-matrix ``C`` (positive definite,
+not necessarily symmetric: the rolling structure's compliance has a skew part).
+
+Two exact-to-tolerance methods, both warm-startable:
+
+- ``"bpp"``: block principal pivoting (Kostreva; Judice & Pires 1994) with Murty's
+  single-pivot safeguard, which makes it finite for every P-matrix. Each iteration solves
+  the principal subsystem of the current active set; the inverse of the last one is cached,
+  so a step whose active set does not change costs one (n_a x n_a) mat-vec.
+- ``"pgs"``: projected Gauss-Seidel, the fast path when ``C`` is strictly diagonally
+  dominant (a Winkler tread layer makes it so), where it converges linearly.
+
+``"auto"`` picks ``"pgs"`` for a strictly row-diagonally dominant ``C`` and ``"bpp"``
+otherwise. The residual reported is the natural residual ``max_i |min(C_ii f_i, w_i)|``,
+in the units of ``w`` (m for the contact gap).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _kernels as K
+
+__all__ = ["solve_lcp", "LCPResult", "LCPError", "is_diagonally_dominant", "lcp_method_code"]
+
+
+class LCPError(RuntimeError):
+    """The LCP solver did not reach its tolerance within the iteration cap."""
+
+
+@dataclass
+class LCPResult:
+    """Solution of one LCP.
+
+    Attributes
+    ----------
+    f : (n,) array
+        Unknowns (contact forces, N).
+    w : (n,) array
+        ``q + C f`` (contact gaps, m).
+    iterations : int
+        Pivoting iterations (bpp) or sweeps (pgs).
+    residual : float
+        Natural residual ``max |min(C_ii f_i, w_i)|`` (units of ``q``).
+    method : str
+        ``"bpp"`` or ``"pgs"``.
+    """
+
+    f: np.ndarray
+    w: np.ndarray
+    iterations: int
+    residual: float
+    method: str
+
+
+def is_diagonally_dominant(C: np.ndarray) -> bool:
+    """True when every row has ``C_ii > sum_{j != i} |C_ij|``."""
+    C = np.asarray(C, dtype=float)
+    d = np.diag(C)
+    off = np.sum(np.abs(C), axis=1) - np.abs(d)
+    return bool(np.all(d > off))
+
+
+def lcp_method_code(method: str, C: np.ndarray) -> tuple[int, str]:
+    """Kernel code and name of ``method`` ("auto" | "bpp" | "pgs") for the matrix ``C``."""
+    if method == "auto":
+        method = "pgs" if is_diagonally_dominant(C) else "bpp"
+    if method == "bpp":
+        return K.BPP, "bpp"
+    if method == "pgs":
+        if not is_diagonally_dominant(C):
+            raise ValueError(
+                "lcp='pgs' needs a strictly diagonally dominant contact compliance (its "
+                "convergence is not guaranteed otherwise); use lcp='bpp' or 'auto'"
+            )
+        return K.PGS, "pgs"
+    raise ValueError(f"unknown LCP method {method!r}: use 'auto', 'bpp' or 'pgs'")
+
+
+def solve_lcp(
+    C: np.ndarray,
+    q: np.ndarray,
+    *,
+    method: str = "auto",
+    f_init: np.ndarray | None = None,
+    tol: float = 1e-12,
+    max_iter: int | None = None,
+    raise_on_failure: bool = True,
+) -> LCPResult:
+    """Solve ``w = q + C f >= 0, f >= 0, f w = 0`` for a P-matrix ``C``.
+
+    Parameters
+    ----------
+    C : (n, n) array
+        P-matrix (e.g. contact compliance, m/N).
+    q : (n,) array
+        Constant term (e.g. gaps at zero force, m).
+    method : {"auto", "bpp", "pgs"}
+        Solver (module docstring).
+    f_init : (n,) array, optional
+        Warm start: its positive entries are the initial active set (bpp), or the initial
+        iterate (pgs).
+    tol : float
+        Relative tolerance: complementarity violations below ``tol * max|q|`` are accepted.
+    max_iter : int, optional
+        Iteration cap (default ``2 n + 50`` for bpp, ``100 n + 1000`` sweeps for pgs).
+    raise_on_failure : bool
+        Raise :class:`LCPError` when the cap is reached (default), else return the last
+        iterate with ``iterations < 0``.
+
+    Returns
+    -------
+    LCPResult
+    """
+    C = np.ascontiguousarray(C, dtype=float)
+    q = np.ascontiguousarray(q, dtype=float).ravel()
+    n = q.size
+    if C.shape != (n, n):
+        raise ValueError(f"C must have shape ({n}, {n}) to match q, got {C.shape}")
+    if not (np.all(np.isfinite(C)) and np.all(np.isfinite(q))):
+        raise ValueError("C and q must be finite (no NaN/Inf)")
+    if np.any(np.diag(C) <= 0):
+        raise ValueError("C must have a positive diagonal (a P-matrix); check the compliance")
+    code, name = lcp_method_code(method, C)
+    if max_iter is None:
+        max_iter = 2 * n + 50 if code == K.BPP else 100 * n + 1000
+    f = np.zeros(n) if f_init is None else np.array(f_init, dtype=float).ravel()
+    if f.shape != (n,):
+        raise ValueError(f"f_init must have shape ({n},), got {f.shape}")
+    f = np.maximum(f, 0.0)
+    w = np.empty(n)
+    act = f > 0
+    cidx = np.zeros(n, np.int64)
+    cn = np.array([-1], np.int64)
+    cinv = np.zeros((n, n))
+    it, res = K._lcp(code, C, q, f, w, act, cidx, cn, cinv, float(tol), int(max_iter))
+    if it < 0 and raise_on_failure:
+        raise LCPError(
+            f"LCP ({name}, n = {n}) did not converge in {max_iter} iterations: residual "
+            f"{res:.3e} > tol {tol:g} x max|q| = {tol * max(np.max(np.abs(q)), 1e-300):.3e}; "
+            "raise the iteration cap, loosen the tolerance, or use method='bpp'"
+        )
+    return LCPResult(f=f, w=w, iterations=int(it), residual=float(res), method=name)

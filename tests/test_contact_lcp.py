@@ -1,0 +1,108 @@
+"""LCP solvers against brute-force enumeration, and the Numba kernels against their twins."""
+
+import numpy as np
+import pytest
+
+from contactsim.contact import LCPError, solve_lcp
+from contactsim.contact import _kernels as K
+from contactsim.contact._reference import lcp_brute_force, lcp_ref
+
+
+def _pmatrix(rng, n, skew=0.5, dominant=False):
+    A = rng.normal(size=(n, n))
+    C = A @ A.T / n + 0.1 * np.eye(n)
+    S = rng.normal(size=(n, n))
+    C = C + skew * (S - S.T) / np.sqrt(n)  # positive definite, non-symmetric: a P-matrix
+    if dominant:
+        C = C + np.diag(np.sum(np.abs(C), axis=1) + 0.1)
+    return C
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("method", ["bpp", "pgs"])
+def test_lcp_matches_enumeration(contact_kernels, seed, method):
+    rng = np.random.default_rng(seed)
+    n = 9
+    C = _pmatrix(rng, n, dominant=(method == "pgs"))
+    q = rng.normal(size=n)
+    ref = lcp_brute_force(C, q)
+    sol = solve_lcp(C, q, method=method, tol=1e-13)
+    scale = np.max(np.abs(ref)) + 1e-300
+    np.testing.assert_allclose(
+        sol.f,
+        ref,
+        rtol=0,
+        atol=1e-9 * scale,
+        err_msg=f"{method} LCP differs from enumeration of active sets",
+    )
+    w = q + C @ sol.f
+    assert np.min(sol.f) >= 0, "forces must be non-negative"
+    assert np.min(w) >= -1e-10 * np.max(np.abs(q)), "gaps must be non-negative"
+    assert np.max(np.abs(sol.f * w)) <= 1e-10 * np.max(np.abs(q)) * scale, "complementarity"
+
+
+def test_bpp_warm_start_converges_in_one_iteration(contact_kernels):
+    rng = np.random.default_rng(3)
+    C = _pmatrix(rng, 30)
+    q = rng.normal(size=30)
+    cold = solve_lcp(C, q, method="bpp")
+    warm = solve_lcp(C, q + 1e-9, method="bpp", f_init=cold.f)
+    assert warm.iterations == 1, f"warm start needed {warm.iterations} iterations"
+    np.testing.assert_allclose(warm.f, cold.f, rtol=1e-6, err_msg="warm vs cold start")
+
+
+@pytest.mark.parametrize("method", [K.BPP, K.PGS])
+def test_lcp_kernel_equals_numpy_twin(contact_kernels, method):
+    rng = np.random.default_rng(11)
+    for trial in range(5):
+        n = 12
+        C = _pmatrix(rng, n, dominant=True)
+        q = rng.normal(size=n)
+        f_init = np.maximum(rng.normal(size=n), 0) if trial % 2 else np.zeros(n)
+        outs = []
+        for fn in (K._lcp, lcp_ref):
+            f = f_init.copy()
+            w = np.empty(n)
+            act = f > 0
+            res = fn(
+                method,
+                C,
+                q,
+                f,
+                w,
+                act,
+                np.zeros(n, np.int64),
+                np.array([-1]),
+                np.zeros((n, n)),
+                1e-13,
+                500,
+            )
+            outs.append((f, w, act, res))
+        (f1, w1, a1, r1), (f2, w2, a2, r2) = outs
+        np.testing.assert_allclose(f1, f2, rtol=1e-12, atol=1e-14, err_msg="kernel vs twin f")
+        np.testing.assert_allclose(w1, w2, rtol=1e-12, atol=1e-13, err_msg="kernel vs twin w")
+        # fastmath may reorder sums: a sweep more or less at the PGS stopping threshold
+        assert abs(r1[0] - r2[0]) <= (0 if method == K.BPP else 1), "iteration counts"
+        assert r1[0] > 0 and r2[0] > 0
+        np.testing.assert_array_equal(a1, a2)
+
+
+def test_lcp_iteration_cap_raises(contact_kernels):
+    rng = np.random.default_rng(5)
+    C = _pmatrix(rng, 20, dominant=True)
+    q = rng.normal(size=20)
+    with pytest.raises(LCPError, match="did not converge"):
+        solve_lcp(C, q, method="pgs", max_iter=1, tol=1e-15)
+    sol = solve_lcp(C, q, method="pgs", max_iter=1, tol=1e-15, raise_on_failure=False)
+    assert sol.iterations < 0
+
+
+def test_lcp_bad_input():
+    with pytest.raises(ValueError, match="shape"):
+        solve_lcp(np.eye(3), np.zeros(2))
+    with pytest.raises(ValueError, match="NaN"):
+        solve_lcp(np.eye(2), np.array([np.nan, 1.0]))
+    with pytest.raises(ValueError, match="diagonally dominant"):
+        solve_lcp(np.array([[1.0, 2.0], [0.0, 1.0]]), np.ones(2), method="pgs")
+    with pytest.raises(ValueError, match="unknown LCP method"):
+        solve_lcp(np.eye(2), np.ones(2), method="nnls")
