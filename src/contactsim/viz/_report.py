@@ -709,14 +709,12 @@ def run_paper_study(
 
 def _default_runner():
     try:
-        from .. import simulate
+        from ..contact import simulate
     except ImportError:
         return None
 
     def run(tyre, road, speed_kmh, duration, dt, load_N):
-        kw = {}
-        if not (getattr(tyre, "static_force", None) is not None):
-            kw["load_N"] = load_N
+        kw = {} if getattr(tyre, "is_loaded", False) else {"load": load_N}
         return simulate(tyre, road, speed_kmh=speed_kmh, duration=duration, dt=dt, **kw)
 
     return run

@@ -1,0 +1,64 @@
+"""log_result on a real SimulationResult from contactsim.contact.simulate (the engine)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import rerun as rr
+
+from _viz_fixtures import analytic_ring, read_rrd
+
+
+class _Sine:
+    """A road with the engine's interface: height(xi, y) in m, unbounded xi_range."""
+
+    xi_range = (-np.inf, np.inf)
+    name = "sine 0.2 mm / 30 mm"
+
+    def height(self, xi, y=None):
+        return 2e-4 * np.sin(2 * np.pi * np.asarray(xi, dtype=float) / 0.03)
+
+
+@pytest.fixture(scope="module")
+def run():
+    from contactsim.contact import simulate
+
+    basis = analytic_ring(n_max=8)
+    res = simulate(basis, _Sine(), speed_kmh=60.0, duration=0.01, dt=1e-4, load=2000.0)
+    return basis, res
+
+
+def test_real_result_round_trip(tmp_path, run):
+    rr.set_strict_mode(True)
+    basis, res = run
+    path = tmp_path / "sim.rrd"
+    from contactsim.viz import log_result
+
+    st = log_result(res, path, tyre=basis, road=_Sine(), campbell_speeds_kmh=None)
+    d = read_rrd(path)
+    tot = np.array([r[1]["Scalars:scalars"][0] for r in d["/forces/total"]["rows"]])
+    np.testing.assert_array_equal(tot, res.total_force, err_msg="total force series")
+    np.testing.assert_allclose(tot[0], 2000.0, rtol=1e-6, err_msg="static solve at 2000 N")
+    cx = np.array([r[1]["Scalars:scalars"][0] for r in d["/forces/centroid/x"]["rows"]])
+    np.testing.assert_array_equal(cx, res.centroid[:, 0])
+    idx = np.arange(0, len(res.t), st.stride)
+    rows = d["/road/strip"]["rows"]
+    assert len(rows) == len(idx) == st.n_frames
+    # road strip at frame k: road_z + h(x + V t + xi0), params written by the engine
+    p = np.array(rows[-1][1]["Mesh3D:vertex_positions"])
+    V, xi0, rz = res.params["speed"], res.params["xi0"], res.params["road_z"]
+    ref = rz + _Sine().height(p[:, 0] + V * res.t[idx[-1]] + xi0)
+    np.testing.assert_allclose(p[:, 2], ref, atol=3e-7, err_msg="road strip under the patch")
+    # the loaded nodes of the last frame sit on the road strip within the tread compression
+    arrows = d["/patch/arrows"]["rows"][-1][1]
+    n_loaded = np.count_nonzero(res.node_force[idx[-1]] > 0)
+    assert len(arrows["Arrows3D:vectors"]) == n_loaded > 0
+
+
+def test_simulation_result_log_rerun_delegates(tmp_path, run):
+    _, res = run
+    path = tmp_path / "delegated.rrd"
+    res.log_rerun(path)
+    d = read_rrd(path)
+    assert {"/forces/total", "/patch/points", "/patch/arrows", "/road/strip"} <= set(d)
+    assert len(d["/forces/total"]["rows"]) == len(res.t)
