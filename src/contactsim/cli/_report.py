@@ -24,7 +24,11 @@ def register(subparsers) -> None:
     p.add_argument(
         "--heavy",
         default=None,
-        help="tyre spec at the second load (4350 N) for Fig. 3; default: none",
+        help="tyre spec at the second load for Fig. 3; default: built with the loaded "
+        "tyre's builder at --heavy-load",
+    )
+    p.add_argument(
+        "--heavy-load", type=float, default=4350.0, help="second load of Fig. 3, N (0: none)"
     )
     p.add_argument(
         "--quick",
@@ -64,6 +68,7 @@ def _handler(args) -> int:
         unloaded=unloaded,
         loaded=loaded,
         heavy=heavy,
+        heavy_load_N=args.heavy_load or None,
         road=args.road,
         contact_speeds_kmh=tuple(args.contact_speeds_kmh or ()),
         contact_duration=args.contact_duration,

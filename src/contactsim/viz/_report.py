@@ -495,8 +495,12 @@ class StudyConfig:
     ----------
     unloaded, loaded, heavy : str or object
         Tyre specs (``contactsim.tyres.resolve``) or ModalBasis/RollingModel objects for the
-        unloaded tyre, the 2750 N tyre and the 4350 N tyre (``heavy`` may be None: Fig. 3
-        then shows two curves and says so).
+        unloaded tyre, the 2750 N tyre and the 4350 N tyre.
+    heavy_load_N : float or None
+        N; when ``heavy`` is None and ``loaded`` is ``builtin:ring-loaded`` or
+        ``builtin:fe3d``, the heavier tyre is built with that builder at this load (only
+        its frequencies are used: the FE build keeps ``n_fig3 + 20`` modes). None: Fig. 3
+        shows two curves and says so.
     speeds_kmh : tuple
         Speeds of Figs. 4, 6, 7 (km/h), each mapped to the paper's Omega by ``spin``.
     spin : dict
@@ -518,6 +522,7 @@ class StudyConfig:
     unloaded: Any = "builtin:fe3d-unloaded"
     loaded: Any = "builtin:fe3d"
     heavy: Any = None
+    heavy_load_N: float | None = 4350.0
     speeds_kmh: tuple = (0.0, 60.0, 100.0)
     spin: dict = field(default_factory=lambda: dict(PAPER_SPIN))
     dt: float = 1e-4
@@ -617,13 +622,18 @@ def run_paper_study(
     tyres = {"unloaded": _resolve(cfg.unloaded), "loaded": _resolve(cfg.loaded)}
     heavy = _resolve(cfg.heavy)
     tick("tyres")
+    if heavy is None and cfg.heavy_load_N:
+        heavy, note = _build_heavy(cfg.loaded, float(cfg.heavy_load_N), cfg.n_fig3 + 20, progress)
+        if note:
+            notes.append(note)
+        tick("heavy tyre")
 
     # Fig. 3
     freqs = {k: _freqs_static(v) for k, v in tyres.items()}
     if heavy is not None:
         freqs["heavy"] = _freqs_static(heavy)
     else:
-        notes.append("no 4350 N tyre was given: Fig. 3 shows unloaded and 2750 N only")
+        notes.append("no tyre at the second load: Fig. 3 shows unloaded and loaded only")
     metrics: dict[str, Any] = {"eigen": eigen_metrics(freqs, cfg.n_fig3)}
     files = [
         _plots.fig3(
@@ -705,6 +715,26 @@ def run_paper_study(
         "seconds": seconds,
         "notes": notes,
     }
+
+
+def _build_heavy(loaded_spec, load_N: float, n_modes: int, progress: bool):
+    """(basis or None, note) for the Fig. 3 tyre at a second load, from the loaded builder."""
+    spec = str(loaded_spec) if isinstance(loaded_spec, str | Path) else ""
+    try:
+        if spec == "builtin:ring-loaded":
+            from ..tyres.ring import build_loaded_ring
+
+            return build_loaded_ring(load=load_N, name=f"ring loaded {load_N:.0f} N"), ""
+        if spec == "builtin:fe3d":
+            from ..tyres.fe3d import build_fe3d
+
+            return build_fe3d(load_N=load_N, n_modes=n_modes, progress=progress), ""
+    except ImportError as exc:
+        return None, f"cannot build the {load_N:.0f} N tyre ({exc}): Fig. 3 has two curves"
+    return None, (
+        f"no builder known for {spec or type(loaded_spec).__name__} at "
+        f"{load_N:.0f} N: Fig. 3 has two curves (give --heavy SPEC)"
+    )
 
 
 def _default_runner():
