@@ -65,8 +65,11 @@ def test_eigen_and_speed_metrics():
     np.testing.assert_allclose(m["max_rel_diff_heavy_loaded"], 0.01 / 0.9, rtol=1e-12)
     s = speed_metrics({0.0: fu, 100.0: 0.95 * fu})
     np.testing.assert_allclose(s["median_ratio_100"], 0.95, rtol=1e-12)
-    s = speed_metrics({0.0: fu, 100.0: np.sort(np.r_[0.95 * fu, 90.0])})
-    assert s["modes_below_band_100"] == 51 and s["modes_below_band_0"] == 50
+    shifted = np.sort(np.r_[0.95 * fu, 90.0])
+    s = speed_metrics({0.0: fu, 100.0: shifted})
+    assert s["band_hz"] == fu[24], "default band: rank n/2 at 0 km/h"
+    assert s["modes_below_band_0"] == 25
+    assert s["modes_below_band_100"] == np.sum(shifted <= fu[24]) > 25
 
 
 def _green_fixture(asym_loaded):
@@ -123,6 +126,7 @@ def test_pipeline_on_analytic_rings(tmp_path):
         loaded=lo,
         heavy=analytic_ring(n_max=10, f0=69.0, df=11.0),
         contact_speeds_kmh=(),
+        max_frequency_hz=None,
     )
     res = run_paper_study(tmp_path, cfg, progress=False)
     for name in (
@@ -190,3 +194,27 @@ def test_cli_report_help_and_run(tmp_path):
 def test_cli_report_bad_args(tmp_path, bad):
     p = _cli("--out", str(tmp_path), *bad)
     assert p.returncode == 2 and "must be > 0" in p.stderr, p.stderr
+
+
+def test_truncate_modes_model_equals_truncated_basis():
+    from contactsim.rolling import RollingModel
+    from contactsim.viz._report import truncate_modes
+
+    basis = analytic_ring(n_max=10)
+    tb, dropped = truncate_modes(basis, 800.0)
+    k = int(np.sum(basis.frequencies_hz <= 800.0))
+    assert tb.n_modes == k and dropped == basis.n_modes - k > 0
+    full = RollingModel.from_basis(basis, nodes="contact")
+    tm, _ = truncate_modes(full, 800.0)
+    ref = RollingModel.from_basis(tb, nodes="contact")
+    for key in ("omega", "G1", "S2", "E", "phi"):
+        np.testing.assert_allclose(
+            getattr(tm, key),
+            getattr(ref, key),
+            rtol=1e-10,
+            atol=1e-12,
+            err_msg=f"truncated model {key} vs model of truncated basis",
+        )
+    assert truncate_modes(basis, None) == (basis, 0)
+    with pytest.raises(ValueError, match="below"):
+        truncate_modes(basis, 1.0)

@@ -36,6 +36,7 @@ __all__ = [
     "eigen_metrics",
     "contact_metrics",
     "assess",
+    "truncate_modes",
     "run_paper_study",
     "StudyConfig",
 ]
@@ -202,9 +203,10 @@ def eigen_metrics(freqs: dict[str, np.ndarray], n: int = 50) -> dict[str, float]
 def speed_metrics(fs: dict[float, np.ndarray], n: int = 50, f_band: float | None = None):
     """Fig. 4 numbers for one tyre: ``fs`` maps speed (km/h) -> ascending Eulerian
     frequencies (Hz). Returns the median over the n lowest ranks of f(V)/f(0) per speed and
-    the number of modes below ``f_band`` (default: the n-th frequency at 0 km/h)."""
+    the number of modes below ``f_band`` (default: the frequency of rank n/2 at 0 km/h, well
+    inside the retained modes, so modes shifted down from above can be counted)."""
     f0 = np.asarray(fs[0.0])[:n]
-    band = float(f0[-1]) if f_band is None else float(f_band)
+    band = float(f0[max(len(f0) // 2 - 1, 0)]) if f_band is None else float(f_band)
     out: dict[str, float] = {"band_hz": band}
     for v, f in fs.items():
         f = np.asarray(f)
@@ -274,6 +276,32 @@ class Verdict:
 
 
 def assess(m: dict[str, Any]) -> list[Verdict]:
+    """Decide each of the paper's conclusions (see :func:`_assess`); a conclusion whose
+    inputs are missing (a speed left out as unstable, a node unavailable) is reported as
+    not decided (``holds=None``) instead of failing the report."""
+    try:
+        return _assess(m)
+    except (KeyError, TypeError, IndexError) as exc:
+        partial = []
+        for key in ("eigen", "speed", "green", "contact"):
+            if key in m:
+                try:
+                    partial.extend(_assess({key: m[key]}))
+                except (KeyError, TypeError, IndexError) as exc2:
+                    partial.append(
+                        Verdict(
+                            f"conclusions that need '{key}' data",
+                            None,
+                            f"not decided: missing {exc2!r}",
+                            "-",
+                        )
+                    )
+        if not partial:
+            partial.append(Verdict("all conclusions", None, f"not decided: {exc!r}", "-"))
+        return partial
+
+
+def _assess(m: dict[str, Any]) -> list[Verdict]:
     """Decide each of the paper's conclusions from the study's metrics ``m``.
 
     ``m`` holds ``eigen`` (from :func:`eigen_metrics`), ``speed`` ({"unloaded": ...,
@@ -393,10 +421,10 @@ def assess(m: dict[str, Any]) -> list[Verdict]:
             Verdict(
                 "Fig. 7: at 100 km/h the leading edge (node 3) has a lower amplitude and a longer "
                 "period than the trailing edge (node 4)",
-                bool(p3 < p4 and T3 > T4),
+                bool(p3 < 0.99 * p4 and T3 > 1.01 * T4),
                 f"loaded, 100 km/h: peak |g33| = {p3:.3e}, |g44| = {p4:.3e} m/(N s); mean period "
                 f"g33 {1e3 * T3:.2f} ms, g44 {1e3 * T4:.2f} ms",
-                "peak g33 < peak g44 and period g33 > period g44",
+                "peak g33 at least 1 % below peak g44 and period g33 at least 1 % longer",
             )
         )
         ev, ok = [], True
@@ -422,7 +450,7 @@ def assess(m: dict[str, Any]) -> list[Verdict]:
         ev, ok = [], True
         for tyre in ("unloaded", "loaded"):
             T = [g[tyre][v]["period_g11"] for v in (0.0, 60.0, 100.0)]
-            ok &= T[2] > T[0]
+            ok &= T[2] > 1.01 * T[0]
             ev.append(
                 f"{tyre}: mean period of g11 {1e3 * T[0]:.2f}/{1e3 * T[1]:.2f}/{1e3 * T[2]:.2f} ms"
             )
@@ -431,7 +459,7 @@ def assess(m: dict[str, Any]) -> list[Verdict]:
                 "Figs. 6-7: the period of the response grows with speed",
                 bool(ok),
                 "; ".join(ev),
-                "period at 100 km/h > at 0 km/h, both tyres",
+                "period at 100 km/h > 1.01 x that at 0 km/h, both tyres",
             )
         )
     c = m.get("contact", {})
@@ -517,6 +545,9 @@ class StudyConfig:
         s.
     alpha, beta : float
         Rayleigh damping, 1/s and s (paper: 30 and 1e-4).
+    max_frequency_hz : float or None
+        Keep only the modes up to this frequency, Hz (paper: 600 modes up to ~800 Hz);
+        None keeps all.
     """
 
     unloaded: Any = "builtin:fe3d-unloaded"
@@ -535,6 +566,39 @@ class StudyConfig:
     contact_dt: float = 1e-4
     alpha: float = 30.0
     beta: float = 1e-4
+    max_frequency_hz: float | None = 800.0
+
+
+def truncate_modes(tyre, max_frequency_hz: float | None):
+    """The tyre with only the modes up to ``max_frequency_hz`` (Hz), as the paper's 600
+    modes up to about 800 Hz; returns (tyre, n_dropped).
+
+    A ModalBasis keeps its first k modes; a RollingModel the leading k x k blocks of G1, S2,
+    E and the first k columns of phi, which equals reducing the truncated basis (each entry
+    of G1, S2, E involves only its two modes).
+    """
+    import dataclasses
+
+    if max_frequency_hz is None:
+        return tyre, 0
+    f = np.asarray(tyre.omega) / (2 * np.pi)
+    k = int(np.searchsorted(f, float(max_frequency_hz), side="right"))
+    if k == f.size:
+        return tyre, 0
+    if k == 0:
+        raise ValueError(f"no mode of {_name(tyre)} is below {max_frequency_hz} Hz")
+    if hasattr(tyre, "G1"):
+        out = dataclasses.replace(
+            tyre,
+            omega=tyre.omega[:k],
+            G1=tyre.G1[:k, :k],
+            S2=tyre.S2[:k, :k],
+            E=tyre.E[:k, :k],
+            phi=tyre.phi[:, :, :k],
+        )
+    else:
+        out = dataclasses.replace(tyre, omega=tyre.omega[:k], modes=tyre.modes[:, :, :k])
+    return out, f.size - k
 
 
 def _resolve(spec):
@@ -627,6 +691,15 @@ def run_paper_study(
         if note:
             notes.append(note)
         tick("heavy tyre")
+    for name in list(tyres):
+        tyres[name], dropped = truncate_modes(tyres[name], cfg.max_frequency_hz)
+        if dropped:
+            notes.append(
+                f"{name} tyre: {dropped} modes above {cfg.max_frequency_hz:g} Hz "
+                f"dropped ({tyres[name].omega.size} kept), as the paper's ~800 Hz"
+            )
+    if heavy is not None:
+        heavy, _ = truncate_modes(heavy, cfg.max_frequency_hz)
 
     # Fig. 3
     freqs = {k: _freqs_static(v) for k, v in tyres.items()}
@@ -643,7 +716,7 @@ def run_paper_study(
     tick("fig3")
 
     # Figs. 4, 6, 7
-    from ..rolling import RollingTyre
+    from ..rolling import RollingTyre, UnstablePoleError
 
     t = np.arange(int(round(cfg.duration / cfg.dt)) + 1) * cfg.dt
     nodes_all, speed_f, greens = {}, {}, {}
@@ -655,7 +728,11 @@ def run_paper_study(
         nodes_all[name] = nodes
         speed_f[name], greens[name] = {}, {}
         for v in cfg.speeds_kmh:
-            rt = RollingTyre(model, spin=cfg.spin[float(v)], alpha=cfg.alpha, beta=cfg.beta)
+            try:
+                rt = RollingTyre(model, spin=cfg.spin[float(v)], alpha=cfg.alpha, beta=cfg.beta)
+            except UnstablePoleError as exc:
+                notes.append(f"{name} tyre at {v:g} km/h: {exc} -- that speed is left out")
+                continue
             f = np.sort(np.asarray(rt.eigenfrequencies(), float))
             speed_f[name][float(v)] = f[f > 0]
             greens[name][float(v)] = _green_set(rt, nodes, t)
