@@ -1,0 +1,24 @@
+"""Built-in in-plane ring tyres (unloaded and loaded) and their closed-form references.
+
+``BUILTINS`` maps the tyre specs this subpackage provides to zero-argument-capable
+builders; :func:`contactsim.tyres.resolve` looks them up.
+"""
+
+from ._linear import DEFAULT_CONTACT_HALF_ANGLE, build_ring, condensed_modes, ring_angles
+from ._params import RingParams
+from ._reference import harmonic_frequencies, harmonic_stiffness, inextensible_frequency
+
+__all__ = [
+    "RingParams",
+    "build_ring",
+    "ring_angles",
+    "condensed_modes",
+    "DEFAULT_CONTACT_HALF_ANGLE",
+    "inextensible_frequency",
+    "harmonic_frequencies",
+    "harmonic_stiffness",
+    "BUILTINS",
+]
+
+#: Tyre specs provided here -> builder callable (defaults give the built-in tyre).
+BUILTINS = {"builtin:ring": build_ring}
