@@ -107,8 +107,8 @@ def _fe_rotating_frequencies(n_elements, spin, p):
 def test_rotating_frame_against_fe_gyroscopic_model():
     """The continuum 2x2 per-harmonic problem vs an independent discrete rotating-frame
     model (Cartesian Coriolis of lumped masses) at 100 km/h. The FE discretisation error
-    (O(h^2), ~1.2 % at mode 20, n = 10, on 4 deg) is the same at every spin, so the spin-induced
-    shifts are compared (0.5 % of the shift for n <= 4, 5 % up to n = 10: O(h^2), measured
+    (O(h^2), ~1.2 % at mode 16, n = 8, on 4 deg) is the same at every spin, so the spin-induced
+    shifts are compared (0.5 % of the shift for n <= 4, 5 % up to n = 8: O(h^2), measured
     3.6 % -> 0.9 % from 4 to 2 deg), the frequencies to 1.5 %."""
     p = RingParams()
     spin = 87.8
@@ -118,7 +118,7 @@ def test_rotating_frame_against_fe_gyroscopic_model():
         h = harmonic_frequencies(ns, p, spin=w)
         return np.sort(np.concatenate([h[0, 0], h[1:, 0].ravel(), h[1:, 1].ravel()]))
 
-    k = 20
+    k = 16
     fe = _fe_rotating_frequencies(90, spin, p)[:k]
     fe0 = _fe_rotating_frequencies(90, 0.0, p)[:k]
     r, r0 = ref(spin)[:k], ref(0.0)[:k]
@@ -149,7 +149,7 @@ def test_bad_input_messages():
     with pytest.raises(ValueError, match="frame"):
         harmonic_frequencies(1, frame="inertial")
     with pytest.raises(ValueError, match="unstable"):
-        harmonic_frequencies(0, spin=400.0)
+        harmonic_frequencies(0, spin=600.0)
     with pytest.raises(TypeError, match="RingParams"):
         inextensible_frequency(1, {"EI": 1})
     with pytest.raises(ValueError, match="positive"):

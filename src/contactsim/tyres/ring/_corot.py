@@ -5,7 +5,7 @@ loaded ring (Newton iterations and the tangent at the deformed state).
 Why co-rotational straight Euler-Bernoulli beams: the element is exact for rigid motions
 of any size, its tangent is the exact Hessian of a closed-form energy (so the loaded
 tangent is symmetric and checkable by finite differences), straight elements do not lock
-in membrane action (a curved cubic/linear element does, with EA / (EI / a^2) ~ 4e4 here),
+in membrane action (a curved cubic/linear element does, with EA / (EI / a^2) ~ 2e5 here),
 and the faceted ring converges to the curved one at O(h^2), like the lumped mass.
 
 Degrees of freedom, node-major: (x, z, psi) per node, displacements from the inflated

@@ -19,10 +19,14 @@ class RingParams:
 
     With the defaults the lowest modes are (inextensible closed form, CONVENTIONS
     section 4, and the extensible 2x2 problem of :mod:`._reference`, which agree within
-    0.1 % here): n = 0 rotation on the tangential springs 60 Hz, **n = 1 (first radial /
-    vertical-horizontal translation mode) 79.9 Hz**, n = 2 102 Hz, n = 3 127 Hz,
-    n = 4 156 Hz, n = 6 226 Hz, n = 10 411 Hz; the extensional n = 0 breathing mode is at
-    484 Hz.
+    0.02 % here): n = 0 rigid rotation on the tangential springs 75.3 Hz, **n = 1 (the
+    first radial mode: the ring translating on the sidewalls) 79.9 Hz**, n = 2 96.2 Hz,
+    n = 3 119.6 Hz, n = 4 146.9 Hz, n = 6 207.5 Hz, n = 10 344.3 Hz; the extensional
+    n = 0 breathing mode is at 481 Hz. kr + kt is set by the n = 1 target,
+    ``omega_1^2 = (kr + kt) / (2 rhoA)``; their split and EI were chosen so that the loaded
+    ring (2750 N, 200 kPa) has a vertical stiffness of ~240 N/mm (passenger-car range
+    150-250 N/mm); a lower EI lengthens the contact patch, which a thin ring without tread
+    layer on a rigid road keeps short (~50 mm at 2750 N).
 
     Parameters
     ----------
@@ -47,12 +51,12 @@ class RingParams:
 
     radius: float = 0.30
     width: float = 0.15
-    EI: float = 5.0
+    EI: float = 1.0
     EA: float = 2.0e6
     rhoA: float = 2.5
     pressure: float = 2.0e5
-    kr: float = 9.0e5
-    kt: float = 3.6e5
+    kr: float = 7.0e5
+    kt: float = 5.6e5
 
     def __post_init__(self) -> None:
         for f in fields(self):
