@@ -38,7 +38,7 @@ def test_basis_schema_and_geometry():
     assert b.rolling_radius_m == p.radius and b.pressure_Pa == p.pressure
     assert b.static_force is None and not b.is_loaded
     assert np.all(np.diff(b.omega) >= 0)
-    assert BUILTINS["builtin:ring"] is build_ring
+    assert callable(BUILTINS["builtin:ring"])
 
 
 def test_inflated_reference_is_equilibrium():

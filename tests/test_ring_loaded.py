@@ -60,7 +60,7 @@ def test_static_force_and_geometry(loaded):
         "newton_iterations",
     ):
         assert key in info
-    assert BUILTINS["builtin:ring-loaded"] is build_loaded_ring
+    assert set(BUILTINS) == {"builtin:ring", "builtin:ring-loaded"}
 
 
 def test_patch_interior_carries_pressure_plus_foundation(loaded):

@@ -65,7 +65,10 @@ def ring_angles(n_elements: int, contact_refine=None) -> np.ndarray:
 
 
 def condensed_modes(
-    K: sp.spmatrix, mass: np.ndarray, n_modes: int | None = None
+    K: sp.spmatrix,
+    mass: np.ndarray,
+    n_modes: int | None = None,
+    max_frequency_hz: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Condense the rotations out of K, solve ``K_c phi = omega^2 M phi`` with lumped M.
 
@@ -77,6 +80,8 @@ def condensed_modes(
         Lumped translational mass per node, kg (on x and z).
     n_modes : int, optional
         Keep the lowest ``n_modes``; default all 2n.
+    max_frequency_hz : float, optional
+        Keep only modes up to this frequency, Hz (combined with ``n_modes``).
 
     Returns
     -------
@@ -103,6 +108,17 @@ def condensed_modes(
         lam, V = sla.eigh(A, driver="evd")
     else:
         lam, V = sla.eigh(A, subset_by_index=[0, int(n_modes) - 1], driver="evr")
+    if max_frequency_hz is not None:
+        fmax = float(max_frequency_hz)
+        if not np.isfinite(fmax) or fmax <= 0:
+            raise ValueError(f"max_frequency_hz must be a positive frequency (Hz), got {fmax!r}")
+        keep = lam <= (2 * np.pi * fmax) ** 2
+        if not np.any(keep):
+            raise ValueError(
+                f"no mode below max_frequency_hz = {fmax:g} Hz (lowest "
+                f"{np.sqrt(max(lam[0], 0)) / 2 / np.pi:.1f} Hz); raise the limit"
+            )
+        lam, V = lam[keep], V[:, keep]
     if lam[0] <= 0:
         raise ValueError(
             f"the ring's stiffness is not positive definite (lowest eigenvalue {lam[0]:.3e} "
@@ -151,6 +167,7 @@ def build_ring(
     contact_refine=None,
     contact_half_angle: float = DEFAULT_CONTACT_HALF_ANGLE,
     n_modes: int | None = None,
+    max_frequency_hz: float | None = None,
     name: str = "builtin:ring",
 ) -> ModalBasis:
     """Unloaded, inflated in-plane ring tyre as a modal basis (rim fixed).
@@ -176,6 +193,9 @@ def build_ring(
         Nodes with |theta| <= this (rad) are the ``contact_nodes`` (default 15 deg).
     n_modes : int, optional
         Keep the lowest ``n_modes`` (default: all, two per node).
+    max_frequency_hz : float, optional
+        Keep only the modes up to this frequency, Hz. For M-ALE keep the modes whose
+        wavenumber the grid resolves (n h <~ 1.5); ``BUILTINS`` uses 800 Hz as the paper.
     name : str
         Basis name.
 
@@ -193,7 +213,7 @@ def build_ring(
     theta = ring_angles(n_elements, contact_refine)
     ring = CorotRing(theta, p)
     q0 = np.zeros(ring.ndof)
-    omega, phi = condensed_modes(ring.tangent(q0), ring.mass, n_modes)
+    omega, phi = condensed_modes(ring.tangent(q0), ring.mass, n_modes, max_frequency_hz)
     n = theta.size
     nodes = np.column_stack([ring.X[:, 0], np.zeros(n), ring.X[:, 1]])
     cn = _contact_selection(theta, contact_half_angle)
@@ -218,6 +238,7 @@ def build_ring(
             p,
             theta,
             {
+                "max_frequency_hz": max_frequency_hz,
                 "contact_refine": None
                 if contact_refine is None
                 else list(map(float, contact_refine)),

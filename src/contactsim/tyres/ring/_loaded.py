@@ -192,6 +192,7 @@ def build_loaded_ring(
     contact_refine=DEFAULT_LOADED_REFINE,
     contact_half_angle: float = DEFAULT_CONTACT_HALF_ANGLE,
     n_modes: int | None = None,
+    max_frequency_hz: float | None = None,
     steps: int = 8,
     max_iter: int = 25,
     tol: float = 1e-9,
@@ -215,6 +216,9 @@ def build_loaded_ring(
         Nodes with |Theta| <= this (rad) are the potential ``contact_nodes``.
     n_modes : int, optional
         Keep the lowest ``n_modes`` (default all, two per node).
+    max_frequency_hz : float, optional
+        Keep only the modes up to this frequency, Hz (``BUILTINS`` uses 800 Hz: on the
+        default 4 deg coarse grid higher modes are not resolved by the M-ALE derivatives).
     steps : int
         Load steps (equal increments) of the Newton solve.
     max_iter : int
@@ -266,7 +270,7 @@ def build_loaded_ring(
     n = ring.n
     static_force = np.zeros((n, 3))
     static_force[active, 2] = lam
-    omega, phi = condensed_modes(ring.tangent(q), ring.mass, n_modes)
+    omega, phi = condensed_modes(ring.tangent(q), ring.mass, n_modes, max_frequency_hz)
 
     # tangent vertical stiffness: d(deflection)/dF of the converged constrained problem
     if active.size:
@@ -313,6 +317,7 @@ def build_loaded_ring(
         "n_elements": int(n_elements),
         "contact_refine": None if contact_refine is None else [float(v) for v in contact_refine],
         "steps": steps,
+        "max_frequency_hz": max_frequency_hz,
     }
     prov.update({k: v for k, v in info.items() if not isinstance(v, list)})
     basis = ModalBasis(
