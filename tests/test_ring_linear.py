@@ -103,6 +103,8 @@ def test_n_modes_and_roundtrip(tmp_path):
 def test_bad_input_messages():
     with pytest.raises(ValueError, match="n_elements"):
         build_ring(n_elements=4)
+    with pytest.raises(ValueError, match="n_elements"):
+        build_ring(n_elements="ninety")
     with pytest.raises(ValueError, match="contact_refine"):
         build_ring(n_elements=90, contact_refine=0.1)
     with pytest.raises(ValueError, match="coarser"):

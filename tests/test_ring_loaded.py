@@ -155,3 +155,5 @@ def test_failure_names_step_and_remedy():
         build_loaded_ring(load=-1.0)
     with pytest.raises(ValueError, match="steps"):
         build_loaded_ring(steps=0)
+    with pytest.raises(RingLoadError, match="beyond the potential contact zone"):
+        build_loaded_ring(load=8000.0, contact_half_angle=np.radians(10), n_modes=1)

@@ -32,7 +32,11 @@ def ring_angles(n_elements: int, contact_refine=None) -> np.ndarray:
         circumference is uniform with about 2 pi / n_elements (the paper: 0.8 deg in the
         contact zone, 4 deg elsewhere).
     """
-    if isinstance(n_elements, bool) or int(n_elements) != n_elements or n_elements < 8:
+    try:
+        ok = not isinstance(n_elements, bool) and int(n_elements) == n_elements
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok or n_elements < 8:
         raise ValueError(f"n_elements must be an integer >= 8, got {n_elements!r}")
     n_elements = int(n_elements)
     if contact_refine is None:

@@ -283,6 +283,15 @@ def build_loaded_ring(
         k_tan, patch = float("nan"), 0.0
     deflection = d + p.radius
     cn = _contact_selection(theta, contact_half_angle)
+    outside = np.setdiff1d(active, cn)
+    if outside.size:
+        reach = np.degrees(np.max(np.abs(theta[active])))
+        raise RingLoadError(
+            f"the static contact patch at {load:g} N reaches +-{reach:.1f} deg, beyond the "
+            f"potential contact zone +-{np.degrees(contact_half_angle):.1f} deg "
+            f"({outside.size} node(s) in contact outside contact_nodes); pass a larger "
+            "contact_half_angle (and contact_refine half-angle) or a lower load"
+        )
     seg = np.linalg.norm(np.roll(xz, -1, axis=0) - xz, axis=1)
     ell_static = 0.5 * (seg + np.roll(seg, 1))
     nodes = np.column_stack([xz[:, 0], np.zeros(n), xz[:, 1]])
