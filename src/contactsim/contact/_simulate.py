@@ -418,7 +418,6 @@ def simulate(
         load=load,
         lcp="bpp",
         tol=lcp_tol,
-        max_iter=lcp_max_iter,
     )
     f0 = grid.f0
     df_s = f_s - f0
