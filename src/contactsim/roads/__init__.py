@@ -1,1 +1,54 @@
-"""(filled by its issue)"""
+"""Road surfaces: sampled profiles and maps, analytic roads, readers, MPD, spectra, synthesis.
+
+Heights are positive up, in metres; ``xi`` is the longitudinal road coordinate (m), ``y``
+lateral (m). Text road files are in mm. The contact engine needs only :class:`Road`
+(``height``, ``check_covers``, ``extended``) and :func:`road_from_spec`.
+"""
+
+from ._mpd import MPDResult, bin_resample, mpd, mpd_test_profile, remove_spikes, road_mpd
+from ._readers import (
+    DEFAULT_MAX_GAP,
+    read_asc,
+    read_captif,
+    read_captif_raw,
+    read_road,
+    read_table,
+    road_from_samples,
+    save_road,
+)
+from ._road import AnalyticRoad, Road, RoadError, RoadWarning, cleat, flat, sinusoid, step
+from ._spec import SPEC_HELP, curated_names, find_curated, parse_length, road_from_spec
+
+#: Spec of the default road of the README's main job (a curated textured surface).
+DEFAULT_ROAD = "sma-0-11"
+
+__all__ = [
+    "Road",
+    "AnalyticRoad",
+    "RoadError",
+    "RoadWarning",
+    "DEFAULT_ROAD",
+    "DEFAULT_MAX_GAP",
+    "SPEC_HELP",
+    "flat",
+    "sinusoid",
+    "step",
+    "cleat",
+    "road_from_spec",
+    "parse_length",
+    "curated_names",
+    "find_curated",
+    "read_road",
+    "read_table",
+    "read_asc",
+    "read_captif",
+    "read_captif_raw",
+    "road_from_samples",
+    "save_road",
+    "mpd",
+    "road_mpd",
+    "MPDResult",
+    "bin_resample",
+    "remove_spikes",
+    "mpd_test_profile",
+]

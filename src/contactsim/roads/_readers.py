@@ -1,0 +1,702 @@
+"""Readers and writers of road files, and the cleaning every reader shares.
+
+Text files (CSV/TSV/whitespace ``x, z`` or ``x, y, z``, ESRI ASCII grids, CAPTIF .dat) are
+in millimetres unless told otherwise (``units=``); the package's own ``.npz``/``.h5`` files
+are in metres and say so in a ``units`` attribute.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._road import Road, RoadError, RoadWarning
+
+__all__ = [
+    "read_road",
+    "save_road",
+    "read_table",
+    "read_asc",
+    "read_captif",
+    "read_captif_raw",
+    "road_from_samples",
+    "fill_gaps",
+    "DEFAULT_MAX_GAP",
+    "DEFAULT_MAX_ABS_HEIGHT",
+    "PLATE_THRESHOLD",
+]
+
+#: Longest run of drop-outs (NaN) a reader interpolates linearly, m. Longer gaps are refused.
+DEFAULT_MAX_GAP = 10e-3
+#: Heights beyond this (m, about the median) in a texture file look like a wrong unit.
+DEFAULT_MAX_ABS_HEIGHT = 0.1
+#: CAPTIF end plates read above this height, mm (captif-slp uses the same threshold).
+PLATE_THRESHOLD = 30.0
+#: Margin cut beyond each detected end-plate edge, mm.
+PLATE_BUFFER = 2.0
+
+_UNIT = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6}
+#: relative spread of the sample spacing above which resampling is announced by a warning
+_UNEVEN_WARN = 0.05
+
+
+def _unit_factor(units: str) -> float:
+    try:
+        return _UNIT[units]
+    except KeyError:
+        raise RoadError(f"units must be one of 'mm', 'm', 'um', got {units!r}") from None
+
+
+# --------------------------------------------------------------------------- cleaning
+def fill_gaps(
+    x: np.ndarray, z: np.ndarray, max_gap: float = DEFAULT_MAX_GAP, *, name: str = "road"
+) -> np.ndarray:
+    """Interpolate NaN drop-outs linearly where the gap is at most ``max_gap`` (m).
+
+    The gap length is the distance between the valid samples either side. Leading and
+    trailing NaNs must have been trimmed by the caller.
+
+    Raises
+    ------
+    RoadError
+        If a gap is longer than ``max_gap``, naming its position and length.
+    """
+    z = np.array(z, dtype=float)
+    bad = np.isnan(z)
+    if not bad.any():
+        return z
+    if bad[0] or bad[-1]:
+        raise RoadError(f"road {name!r}: leading/trailing drop-outs must be trimmed first")
+    edges = np.diff(bad.astype(np.int8))
+    starts = np.flatnonzero(edges == 1) + 1
+    ends = np.flatnonzero(edges == -1) + 1  # first valid after each run
+    gap = x[ends] - x[starts - 1]
+    worst = int(np.argmax(gap))
+    if gap[worst] > max_gap * (1 + 1e-9):
+        raise RoadError(
+            f"road {name!r}: a drop-out gap of {gap[worst] * 1e3:.3g} mm at x = "
+            f"{x[starts[worst]]:.4g} m is longer than the interpolation limit "
+            f"max_gap = {max_gap * 1e3:.3g} mm ({starts.size} gap(s) in all); refusing to "
+            f"invent that much road. Raise max_gap (CLI: --max-gap-mm) or crop the profile"
+        )
+    good = ~bad
+    z[bad] = np.interp(x[bad], x[good], z[good])
+    return z
+
+
+def _check_units(z: np.ndarray, name: str, max_abs_height: float | None) -> None:
+    finite = z[np.isfinite(z)]
+    if finite.size == 0:
+        raise RoadError(f"road {name!r}: no valid heights (all NaN)")
+    dev = np.abs(finite - np.median(finite))
+    if max_abs_height is not None and dev.max() > max_abs_height:
+        raise RoadError(
+            f"road {name!r}: heights reach {dev.max():.4g} m from the median, beyond "
+            f"{max_abs_height:.3g} m: this looks like the wrong unit (text files are read "
+            f"in mm: is it in um? pass units='um'), or end plates/outliers left in. For a "
+            f"long unevenness profile raise max_abs_height"
+        )
+    span = finite.max() - finite.min()
+    if 0 < span < 1e-6:
+        warnings.warn(
+            f"road {name!r}: heights span only {span * 1e9:.3g} nm; if the file is in "
+            f"metres, read it with units='m'",
+            RoadWarning,
+            stacklevel=3,
+        )
+
+
+def road_from_samples(
+    x: Any,
+    z: Any,
+    *,
+    y: Any = None,
+    spacing: float | None = None,
+    max_gap: float = DEFAULT_MAX_GAP,
+    max_abs_height: float | None = DEFAULT_MAX_ABS_HEIGHT,
+    name: str = "road",
+    provenance: str = "",
+    periodic: bool = False,
+    raw: tuple[np.ndarray, np.ndarray] | None = None,
+    meta: dict | None = None,
+) -> Road:
+    """Clean samples into a :class:`Road`: sort, fill gaps, check units, resample.
+
+    Parameters
+    ----------
+    x : (nx,) array_like
+        Road coordinates of the samples, m (any order; duplicates are averaged).
+    z : (nx,) or (ny, nx) array_like
+        Heights, m, NaN at drop-outs.
+    y : (ny,) array_like, optional
+        Lateral positions of the rows of a 2D ``z``, m.
+    spacing : float, optional
+        Resample onto this uniform spacing, m. Default: keep the samples if uniform,
+        else resample at the median spacing (with a :class:`RoadWarning` if the spacing
+        varies by more than 5 %; within that it is rounding of the printed distances).
+    max_gap : float
+        Longest drop-out run interpolated, m; longer ones raise :class:`RoadError`.
+    max_abs_height : float or None
+        Wrong-unit guard, m: heights further than this from the median raise.
+    name, provenance, periodic, raw, meta
+        Passed to :class:`Road`.
+    """
+    x = np.asarray(x, dtype=float).ravel()
+    z = np.asarray(z, dtype=float)
+    if z.shape[-1] != x.size:
+        raise RoadError(f"road {name!r}: x has {x.size} samples but z has {z.shape[-1]}")
+    if x.size < 2:
+        raise RoadError(f"road {name!r}: need at least 2 samples, got {x.size}")
+    if not np.all(np.isfinite(x)):
+        raise RoadError(f"road {name!r}: the distance column holds NaN/Inf")
+    note = []
+    if np.any(np.diff(x) < 0):
+        order = np.argsort(x, kind="stable")
+        n_bad = int(np.sum(np.diff(x) < 0))
+        warnings.warn(
+            f"road {name!r}: {n_bad} row(s) out of order along x; sorted by distance",
+            RoadWarning,
+            stacklevel=2,
+        )
+        x, z = x[order], z[..., order]
+        note.append("rows sorted by distance")
+    dup = np.diff(x) == 0
+    if dup.any():
+        ux, inv = np.unique(x, return_inverse=True)
+        zz = np.zeros((*z.shape[:-1], ux.size))
+        cnt = np.zeros(ux.size)
+        np.add.at(cnt, inv, 1)
+        zt = np.moveaxis(z, -1, 0)
+        acc = np.zeros((ux.size, *z.shape[:-1]))
+        np.add.at(acc, inv, zt)
+        zz = np.moveaxis(acc / cnt.reshape((-1,) + (1,) * (z.ndim - 1)), 0, -1)
+        warnings.warn(
+            f"road {name!r}: {int(dup.sum())} duplicated distance(s); heights averaged",
+            RoadWarning,
+            stacklevel=2,
+        )
+        x, z = ux, zz
+        note.append("duplicate distances averaged")
+    _check_units(z, name, max_abs_height)
+    # trim leading/trailing columns that are NaN anywhere, then fill interior gaps
+    valid_col = np.all(np.isfinite(z), axis=0) if z.ndim == 2 else np.isfinite(z)
+    if not valid_col.any():
+        raise RoadError(f"road {name!r}: no column without drop-outs")
+    i0 = int(np.argmax(valid_col))
+    i1 = int(valid_col.size - np.argmax(valid_col[::-1]))
+    if i0 > 0 or i1 < x.size:
+        note.append(f"{i0 + x.size - i1} edge sample(s) with drop-outs trimmed")
+        x, z = x[i0:i1], z[..., i0:i1]
+    if z.ndim == 1:
+        z = fill_gaps(x, z, max_gap, name=name)
+    else:
+        z = np.stack([fill_gaps(x, row, max_gap, name=name) for row in z])
+    dx = np.diff(x)
+    med = float(np.median(dx))
+    if med <= 0:
+        raise RoadError(f"road {name!r}: distances do not increase")
+    spread = float(np.max(np.abs(dx - med)) / med)
+    if spacing is None and spread <= 1e-6:
+        return Road(
+            z, med, x0=float(x[0]), y=y, name=name, provenance=_prov(provenance, note),
+            periodic=periodic, raw=raw, meta=meta,
+        )  # fmt: skip
+    step = med if spacing is None else float(spacing)
+    if not (math.isfinite(step) and step > 0):
+        raise RoadError(f"spacing must be a positive length in m, got {spacing}")
+    n = int(math.floor((x[-1] - x[0]) / step * (1 + 1e-12))) + 1
+    xs = x[0] + step * np.arange(n)
+    if spacing is None and spread > _UNEVEN_WARN:
+        warnings.warn(
+            f"road {name!r}: uneven spacing ({dx.min() * 1e3:.4g} .. {dx.max() * 1e3:.4g} "
+            f"mm); resampled linearly to a uniform {step * 1e3:.4g} mm",
+            RoadWarning,
+            stacklevel=2,
+        )
+    note.append(f"resampled linearly to {step * 1e3:.4g} mm")
+    if z.ndim == 1:
+        zs = np.interp(xs, x, z)
+    else:
+        zs = np.stack([np.interp(xs, x, row) for row in z])
+    return Road(
+        zs, step, x0=float(x[0]), y=y, name=name, provenance=_prov(provenance, note),
+        periodic=periodic, raw=raw, meta=meta,
+    )  # fmt: skip
+
+
+def _prov(provenance: str, note: list[str]) -> str:
+    if not note:
+        return provenance
+    return f"{provenance} [{'; '.join(note)}]" if provenance else "; ".join(note)
+
+
+# --------------------------------------------------------------------------- text tables
+_SPLIT = re.compile(r"[,\t; ]+")
+
+
+def _header_units(tokens: list[str]) -> str | None:
+    text = " ".join(tokens).lower()
+    for unit, pat in (
+        ("um", r"(\(|\[|_)(um|µm)\b"),
+        ("mm", r"(\(|\[|_)mm\b"),
+        ("m", r"(\(|\[|_)m\b"),
+    ):
+        if re.search(pat, text):
+            return unit
+    return None
+
+
+def read_table(
+    path: str | Path,
+    *,
+    units: str | None = None,
+    max_gap: float = DEFAULT_MAX_GAP,
+    max_abs_height: float | None = DEFAULT_MAX_ABS_HEIGHT,
+    name: str | None = None,
+) -> Road:
+    """Read a CSV/TSV/whitespace table of ``x, z`` (profile) or ``x, y, z`` (map) rows.
+
+    Parameters
+    ----------
+    path : path
+        Text file; ``#`` starts a comment; a non-numeric first line is a header; empty
+        fields and ``nan`` are drop-outs.
+    units : {"mm", "m", "um"}, optional
+        Unit of every column. Default: from a header such as ``x_mm,z_mm`` or
+        ``x (m), z (m)``, else mm.
+    max_gap, max_abs_height
+        See :func:`road_from_samples` (m).
+    name : str, optional
+        Road name; default the file stem.
+    """
+    path = Path(path)
+    name = name or path.stem
+    header: list[str] | None = None
+    rows: list[list[float]] = []
+    with open(path, encoding="utf-8-sig", errors="replace") as fh:
+        for lineno, line in enumerate(fh, 1):
+            s = line.split("#", 1)[0].strip()
+            if not s:
+                continue
+            tok = (
+                [t for t in _SPLIT.split(s)] if "," not in s else [t.strip() for t in s.split(",")]
+            )
+            try:
+                vals = [float(t) if t.strip() else math.nan for t in tok]
+            except ValueError:
+                if not rows and header is None:
+                    header = tok
+                    continue
+                raise RoadError(
+                    f"{path}: line {lineno} is not numeric: {line.strip()[:60]!r}"
+                ) from None
+            rows.append(vals)
+    if not rows:
+        raise RoadError(f"{path}: no numeric rows found")
+    ncol = {len(r) for r in rows}
+    if len(ncol) != 1:
+        raise RoadError(f"{path}: rows have different numbers of columns {sorted(ncol)}")
+    nc = ncol.pop()
+    if nc not in (2, 3):
+        raise RoadError(
+            f"{path}: expected 2 columns (x, z) or 3 (x, y, z) in mm, got {nc}; for CAPTIF "
+            f"profilometer files use the .dat reader"
+        )
+    if units is None:
+        units = (_header_units(header) if header else None) or "mm"
+    f = _unit_factor(units)
+    data = np.asarray(rows, dtype=float) * f
+    prov = f"read from {path.name} ({units})"
+    if nc == 2:
+        return road_from_samples(
+            data[:, 0], data[:, 1], max_gap=max_gap, max_abs_height=max_abs_height,
+            name=name, provenance=prov,
+        )  # fmt: skip
+    x, y, z = data.T
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise RoadError(f"{path}: x or y column holds NaN")
+    ux, ix = np.unique(x, return_inverse=True)
+    uy, iy = np.unique(y, return_inverse=True)
+    if ux.size * uy.size != x.size:
+        raise RoadError(
+            f"{path}: (x, y, z) rows do not form a full grid: {ux.size} x positions times "
+            f"{uy.size} y positions != {x.size} rows; give every (x, y) once (NaN for gaps)"
+        )
+    grid = np.full((uy.size, ux.size), np.nan)
+    grid[iy, ix] = z
+    if np.any(np.isnan(grid)) and np.count_nonzero(~np.isnan(z)) == z.size:
+        raise RoadError(f"{path}: duplicated (x, y) pairs in the grid")
+    return _grid_road(ux, uy, grid, name, prov, max_gap, max_abs_height)
+
+
+def _grid_road(x, y, grid, name, prov, max_gap, max_abs_height) -> Road:
+    dy = np.diff(y)
+    if dy.size == 0:
+        raise RoadError(f"road {name!r}: a map needs at least 2 lateral rows")
+    if np.max(np.abs(dy - np.median(dy))) > 1e-6 * np.median(dy):
+        ys = y[0] + np.median(dy) * np.arange(int(round((y[-1] - y[0]) / np.median(dy))) + 1)
+        warnings.warn(
+            f"road {name!r}: uneven lateral spacing; rows resampled linearly to "
+            f"{np.median(dy) * 1e3:.4g} mm",
+            RoadWarning,
+            stacklevel=3,
+        )
+        cols = []
+        for j in range(grid.shape[1]):
+            col = grid[:, j]
+            ok = np.isfinite(col)
+            cols.append(
+                np.interp(ys, y[ok], col[ok]) if ok.sum() >= 2 else np.full(ys.size, np.nan)
+            )
+        grid, y = np.stack(cols, axis=1), ys
+    return road_from_samples(
+        x, grid, y=y, max_gap=max_gap, max_abs_height=max_abs_height, name=name,
+        provenance=prov,
+    )  # fmt: skip
+
+
+# --------------------------------------------------------------------------- ESRI ASCII
+def read_asc(
+    path: str | Path,
+    *,
+    units: str = "mm",
+    max_gap: float = DEFAULT_MAX_GAP,
+    max_abs_height: float | None = DEFAULT_MAX_ABS_HEIGHT,
+    name: str | None = None,
+) -> Road:
+    """Read an ESRI ASCII grid (``.asc``) as a 2D map: columns along ``xi``, rows lateral.
+
+    Header keys ``ncols, nrows, xllcorner|xllcenter, yllcorner|yllcenter, cellsize``
+    (or ``dx``/``dy``) and optional ``NODATA_value`` (drop-outs). The first data row is the
+    largest ``y``. ``units`` (default mm) applies to the coordinates and heights.
+    """
+    path = Path(path)
+    name = name or path.stem
+    f = _unit_factor(units)
+    head: dict[str, float] = {}
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        lines = fh.read().splitlines()
+    i = 0
+    while i < len(lines):
+        tok = lines[i].split()
+        if len(tok) == 2 and re.match(r"^[a-zA-Z_]+$", tok[0]):
+            try:
+                head[tok[0].lower()] = float(tok[1])
+            except ValueError:
+                raise RoadError(f"{path}: bad header line {lines[i]!r}") from None
+            i += 1
+        else:
+            break
+    for key in ("ncols", "nrows"):
+        if key not in head:
+            raise RoadError(f"{path}: ESRI ASCII header lacks {key!r}")
+    nx, ny = int(head["ncols"]), int(head["nrows"])
+    dx = head.get("cellsize", head.get("dx"))
+    dyy = head.get("cellsize", head.get("dy"))
+    if dx is None or dyy is None or dx <= 0 or dyy <= 0:
+        raise RoadError(f"{path}: header needs a positive cellsize (or dx and dy)")
+    try:
+        vals = np.array(" ".join(lines[i:]).split(), dtype=float)
+    except ValueError as exc:
+        raise RoadError(f"{path}: non-numeric grid data ({exc})") from None
+    if vals.size != nx * ny:
+        raise RoadError(f"{path}: header says {ny} x {nx} = {nx * ny} values, found {vals.size}")
+    grid = vals.reshape(ny, nx)[::-1].copy()  # first row is the top (largest y)
+    nodata = head.get("nodata_value")
+    if nodata is not None:
+        grid[grid == nodata] = np.nan
+    xc = head.get("xllcenter", head.get("xllcorner", 0.0) + 0.5 * dx)
+    yc = head.get("yllcenter", head.get("yllcorner", 0.0) + 0.5 * dyy)
+    x = (xc + dx * np.arange(nx)) * f
+    y = (yc + dyy * np.arange(ny)) * f
+    return _grid_road(
+        x, y, grid * f, name, f"read from {path.name} (ESRI ASCII grid, {units})", max_gap,
+        max_abs_height,
+    )  # fmt: skip
+
+
+# --------------------------------------------------------------------------- CAPTIF .dat
+def read_captif_raw(path: str | Path) -> tuple[dict, np.ndarray, np.ndarray]:
+    """Parse a CAPTIF stationary-laser-profilometer file, without cleaning.
+
+    Returns
+    -------
+    meta : dict
+        Header fields (``Road Name``, ``Ref Station``, ...).
+    x, z : numpy.ndarray
+        Distance and height, mm, sorted by distance; NaN at drop-outs. The column headed
+        ``Depth (mm)`` is a height, positive up (CONVENTIONS section 6).
+    """
+    path = Path(path)
+    meta: dict[str, str] = {}
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        text = fh.read()
+    head, sep, body = text.partition("*****DATA*****")
+    if not sep:
+        raise RoadError(
+            f"{path}: no '*****DATA*****' line: not a CAPTIF profilometer file (for x, z "
+            f"tables use .csv/.tsv/.txt)"
+        )
+    for line in head.splitlines():
+        parts = [p.strip() for p in line.split("\t") if p.strip()]
+        if len(parts) >= 2:
+            meta[parts[0]] = parts[1]
+    lines = body.splitlines()
+    rows = []
+    for k, line in enumerate(lines):
+        parts = line.replace(",", "\t").split()
+        if len(parts) < 3:
+            continue
+        try:
+            rows.append((float(parts[1]), float(parts[2])))
+        except ValueError:
+            if rows:
+                raise RoadError(f"{path}: unreadable data row {line.strip()[:60]!r}") from None
+            continue  # the column header line
+        del k
+    if len(rows) < 10:
+        raise RoadError(f"{path}: only {len(rows)} data rows")
+    data = np.asarray(rows)
+    order = np.argsort(data[:, 0], kind="stable")
+    meta["rows_out_of_order"] = str(int(np.sum(np.diff(data[:, 0]) < 0)))
+    return meta, data[order, 0], data[order, 1]
+
+
+def _find_plates(z_mm: np.ndarray) -> tuple[int | None, int | None]:
+    """Index ranges of the end plates: (last plate edge in the first half, first in the
+    second half) after forward-filling drop-outs, or None where no plate is found."""
+    zz = z_mm.copy()
+    idx = np.where(np.isnan(zz), 0, np.arange(zz.size))
+    np.maximum.accumulate(idx, out=idx)
+    zz = zz[idx]
+    plate = np.nan_to_num(zz, nan=-np.inf) > PLATE_THRESHOLD
+    change = np.flatnonzero(plate[1:] != plate[:-1]) + 1
+    mid = int(math.ceil(zz.size / 2))
+    first = change[change < mid]
+    second = change[change >= mid]
+    return (int(first[-1]) if first.size else None, int(second[0]) if second.size else None)
+
+
+def captif_trim(x_mm: np.ndarray, z_mm: np.ndarray) -> tuple[np.ndarray, np.ndarray, dict]:
+    """Cut the end plates (with a 2 mm margin) and shift the start to 0 (mm in, mm out)."""
+    i0, i1 = _find_plates(z_mm)
+    start = x_mm[i0] + PLATE_BUFFER if i0 is not None else None
+    end = x_mm[i1] - PLATE_BUFFER if i1 is not None else None
+    keep = np.ones(x_mm.size, bool)
+    if end is not None:
+        keep &= x_mm < end
+    if start is not None:
+        keep &= x_mm >= start
+    x, z = x_mm[keep], z_mm[keep]
+    if start is not None:
+        x = x - start
+    info = {"plate_start_mm": start, "plate_end_mm": end}
+    if x.size < 100:
+        raise RoadError("CAPTIF trace: almost nothing left between the end plates")
+    return x, z, info
+
+
+def read_captif(
+    path: str | Path,
+    *,
+    spacing: float | None = 0.5e-3,
+    spike_alpha: float | None = 6.0,
+    max_gap: float = DEFAULT_MAX_GAP,
+    name: str | None = None,
+) -> Road:
+    """Read and clean a CAPTIF profilometer ``.dat`` file into a 1D :class:`Road`.
+
+    Cleaning, in the order of ISO 13473-1 as captif-slp implements it: sort rows by
+    distance; cut the end plates (heights > 30 mm, 2 mm margin) and start at 0; fill
+    drop-outs linearly (gaps up to ``max_gap``; edges held); resample by averaging into
+    ``spacing`` bins; remove spikes (``|dz| >= spike_alpha * spacing``) by interpolation.
+
+    Parameters
+    ----------
+    path : path
+        The ``.dat`` file (heights in mm, positive up).
+    spacing : float or None
+        Resampling spacing, m (0.5 mm as ISO 13473-1); None keeps the native ~0.0375 mm
+        (then no spike removal).
+    spike_alpha : float or None
+        Spike threshold slope (ISO 13473-1: 3; captif-slp's batch mode: 6, the default
+        here because chip edges exceed slope 3); None disables spike removal.
+    max_gap : float
+        Longest drop-out run interpolated, m.
+    name : str, optional
+        Road name; default the file stem.
+
+    Notes
+    -----
+    The as-measured trace (plates cut, m, NaN at drop-outs) is kept in ``road.raw`` so
+    :func:`contactsim.roads.mpd` can apply the ISO validity rules to it.
+    """
+    from ._mpd import bin_resample, remove_spikes
+
+    path = Path(path)
+    name = name or path.stem
+    meta, x_mm, z_mm = read_captif_raw(path)
+    x_mm, z_mm, pinfo = captif_trim(x_mm, z_mm)
+    x, z = x_mm * 1e-3, z_mm * 1e-3
+    raw = (x.copy(), z.copy())
+    ok = np.isfinite(z)
+    if not ok.any():
+        raise RoadError(f"{path}: no valid heights between the end plates")
+    # edge drop-outs are held at the nearest valid value (ISO 13473-1 start/end correction)
+    z = z.copy()
+    first, last = int(np.argmax(ok)), int(ok.size - np.argmax(ok[::-1]) - 1)
+    z[:first] = z[first]
+    z[last + 1 :] = z[last]
+    z = fill_gaps(x, z, max_gap, name=name)
+    note = [f"{path.name}: CAPTIF SLP, end plates cut at {pinfo['plate_start_mm']} / "
+            f"{pinfo['plate_end_mm']} mm, drop-outs interpolated"]  # fmt: skip
+    if spacing is not None:
+        x, z = bin_resample(x, z, spacing)
+        note.append(f"bin-averaged to {spacing * 1e3:.4g} mm")
+        if spike_alpha is not None:
+            z, nspk = remove_spikes(z, spacing, spike_alpha)
+            note.append(f"{nspk} spike point(s) removed (alpha {spike_alpha:g})")
+    meta = {**meta, **{k: v for k, v in pinfo.items() if v is not None}}
+    return road_from_samples(
+        x, z, max_gap=max_gap, name=name, provenance="; ".join(note), raw=raw, meta=meta
+    )
+
+
+# --------------------------------------------------------------------------- npz / h5
+def _from_arrays(d: dict, name: str, path: Path) -> Road:
+    units = str(d.get("units", "m"))
+    f = _unit_factor(units)
+    prov = str(d.get("provenance", f"read from {path.name}"))
+    nm = str(d.get("name", name))
+    periodic = bool(d.get("periodic", False))
+    meta = {}
+    if "meta" in d:
+        try:
+            meta = json.loads(str(d["meta"]))
+        except ValueError:
+            meta = {}
+    if "z" not in d:
+        raise RoadError(f"{path}: no 'z' array (heights); found {sorted(d)}")
+    z = np.asarray(d["z"], dtype=float) * f
+    y = np.asarray(d["y"], dtype=float) * f if "y" in d else None
+    if "spacing" in d:
+        return Road(
+            z, float(d["spacing"]) * f, x0=float(d.get("x0", 0.0)) * f, y=y, name=nm,
+            provenance=prov, periodic=periodic, meta=meta,
+        )  # fmt: skip
+    if "x" in d:
+        return road_from_samples(
+            np.asarray(d["x"], dtype=float) * f, z, y=y, name=nm, provenance=prov,
+            periodic=periodic, meta=meta,
+        )  # fmt: skip
+    raise RoadError(f"{path}: needs 'spacing' (m) or an 'x' array next to 'z'")
+
+
+def _read_npz(path: Path, name: str) -> Road:
+    with np.load(path, allow_pickle=False) as f:
+        d = {k: (f[k] if f[k].ndim else f[k][()]) for k in f.files}
+    if "z_um" in d:  # compact int16 micrometre storage of the curated maps
+        d["z"] = np.asarray(d.pop("z_um"), dtype=float) * 1e-6
+    return _from_arrays(d, name, path)
+
+
+def _read_h5(path: Path, name: str) -> Road:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        grp = f["road"] if "road" in f else f
+        d: dict[str, Any] = {k: grp[k][()] for k in grp.keys() if isinstance(grp[k], h5py.Dataset)}
+        for k, v in grp.attrs.items():
+            d[k] = v.decode() if isinstance(v, bytes) else v
+    if "z_um" in d:
+        d["z"] = np.asarray(d.pop("z_um"), dtype=float) * 1e-6
+    return _from_arrays(d, name, path)
+
+
+def save_road(road: Road, path: str | Path, *, compact: bool = False) -> Path:
+    """Write a sampled road to ``.npz`` or ``.h5``/``.hdf5``.
+
+    Heights in m (``units='m'``), ``spacing``/``x0``/``y`` in m, ``name``, ``provenance``,
+    ``periodic`` and ``meta`` (JSON). ``compact=True`` stores heights as int16 micrometres
+    (``z_um``; range +-32 mm, 1 um resolution), for the curated files.
+    """
+    if road.is_analytic:
+        return road.save(path)
+    path = Path(path)
+    d: dict[str, Any] = {
+        "spacing": road.spacing,
+        "x0": road.x0,
+        "units": "m",
+        "name": road.name,
+        "provenance": road.provenance,
+        "periodic": road.periodic,
+        "meta": json.dumps(road.meta, default=str),
+    }
+    if compact:
+        zu = np.round(road.z * 1e6)
+        if np.max(np.abs(zu)) > 32767:
+            raise RoadError("heights beyond +-32.7 mm cannot be stored compactly (int16 um)")
+        d["z_um"] = zu.astype(np.int16)
+    else:
+        d["z"] = road.z
+    if road.y is not None:
+        d["y"] = road.y
+    suf = path.suffix.lower()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if suf == ".npz":
+        np.savez_compressed(path, **d)
+    elif suf in (".h5", ".hdf5"):
+        import h5py
+
+        with h5py.File(path, "w") as f:
+            g = f.create_group("road")
+            for k, v in d.items():
+                if isinstance(v, np.ndarray):
+                    g.create_dataset(k, data=v, compression="gzip", compression_opts=6)
+                else:
+                    g.attrs[k] = v
+    else:
+        raise RoadError(f"cannot save a road as {suf!r}: use .npz or .h5")
+    return path
+
+
+# --------------------------------------------------------------------------- dispatch
+def read_road(path: str | Path, **kw: Any) -> Road:
+    """Read a road file, choosing the reader by extension (see :data:`SPEC_HELP`).
+
+    ``.csv/.tsv/.txt`` -> :func:`read_table` (a ``.txt`` holding ``*****DATA*****`` is
+    read as CAPTIF), ``.asc`` -> :func:`read_asc`, ``.dat`` -> :func:`read_captif`,
+    ``.npz``/``.h5``/``.hdf5`` -> the package's own format. Keyword arguments go to the
+    reader.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise RoadError(f"road file not found: {path}")
+    suf = path.suffix.lower()
+    try:
+        if suf == ".dat":
+            return read_captif(path, **kw)
+        if suf in (".csv", ".tsv", ".txt"):
+            with open(path, encoding="utf-8", errors="replace") as fh:
+                head = fh.read(4096)
+            if "*****DATA*****" in head:
+                return read_captif(path, **kw)
+            return read_table(path, **kw)
+        if suf == ".asc":
+            return read_asc(path, **kw)
+        if suf == ".npz":
+            return _read_npz(path, path.stem)
+        if suf in (".h5", ".hdf5"):
+            return _read_h5(path, path.stem)
+    except (OSError, KeyError, UnicodeError) as exc:
+        raise RoadError(f"cannot read road file {path}: {exc}") from None
+    raise RoadError(
+        f"unknown road file type {suf!r} ({path}); use .csv/.tsv/.txt (x,z or x,y,z in mm), "
+        f".asc, .npz, .h5 or a CAPTIF .dat"
+    )

@@ -1,0 +1,211 @@
+"""Road specification strings: ``flat``, ``sine:amp=0.5mm,wl=10mm``, files, curated names.
+
+Lengths in a spec take a unit suffix ``mm``, ``m`` or ``um``; a bare number is in mm.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from ._road import Road, RoadError, cleat, flat, sinusoid, step
+
+__all__ = [
+    "road_from_spec",
+    "parse_length",
+    "curated_dir",
+    "curated_names",
+    "find_curated",
+    "SPEC_HELP",
+]
+
+SPEC_HELP = (
+    "road spec: 'flat'; 'sine:amp=0.5mm,wl=10mm'; 'step:h=5mm,x=0.2m'; "
+    "'cleat:h=10mm,w=20mm,x=0.2m'; 'iso8608:class=C,length=100m,seed=1[,dx=10mm]'; "
+    "'texture:preset=sma-0-11,length=11m,seed=1[,mpd=1.1mm]'; a file (.csv/.tsv/.txt "
+    "x,z or x,y,z in mm; .asc grid in mm; .npz/.h5 in m; CAPTIF .dat); or a curated name "
+    "from roads/ (e.g. 'dac-0-11', 'roads/captif-chipseal'). Lengths take mm, m or um; "
+    "a bare number is mm."
+)
+
+_UNITS = {"mm": 1e-3, "m": 1.0, "um": 1e-6, "µm": 1e-6, "cm": 1e-2, "km": 1e3}
+_NUM = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-zµ]*)\s*$")
+_SUFFIXES = (".npz", ".h5", ".hdf5", ".csv", ".tsv", ".txt", ".asc", ".dat")
+
+
+def parse_length(text: str, what: str = "length") -> float:
+    """Parse ``'0.5mm'``, ``'0.2m'``, ``'30um'`` or a bare number (mm) into metres."""
+    m = _NUM.match(str(text))
+    if not m:
+        raise RoadError(
+            f"cannot read {what} {text!r}: expected a number with an optional unit mm, m "
+            f"or um (bare numbers are mm), e.g. '0.5mm' or '0.2m'"
+        )
+    unit = m.group(2) or "mm"
+    if unit not in _UNITS:
+        raise RoadError(f"unknown unit {unit!r} in {what} {text!r}: use mm, m or um")
+    return float(m.group(1)) * _UNITS[unit]
+
+
+def _params(kind: str, body: str, allowed: dict[str, str]) -> dict[str, str]:
+    """Split ``k=v,k=v``; ``allowed`` maps accepted keys (and aliases) to canonical names."""
+    out: dict[str, str] = {}
+    if not body.strip():
+        return out
+    for item in body.split(","):
+        if "=" not in item:
+            raise RoadError(f"{kind} spec: expected key=value, got {item!r}. {SPEC_HELP}")
+        k, v = (s.strip() for s in item.split("=", 1))
+        key = allowed.get(k.lower())
+        if key is None:
+            keys = ", ".join(sorted(set(allowed)))
+            raise RoadError(f"{kind} spec: unknown key {k!r}; accepted keys: {keys}")
+        out[key] = v
+    return out
+
+
+def _need(kind: str, p: dict[str, str], *keys: str) -> None:
+    missing = [k for k in keys if k not in p]
+    if missing:
+        raise RoadError(f"{kind} spec is missing {', '.join(missing)}. {SPEC_HELP}")
+
+
+def curated_dir(cwd: Path | None = None) -> list[Path]:
+    """Folders searched for curated surfaces: ``./roads`` then the package's ``roads/``."""
+    import contactsim
+
+    here = Path.cwd() if cwd is None else Path(cwd)
+    dirs = [here / "roads", Path(contactsim.__file__).resolve().parents[2] / "roads"]
+    out: list[Path] = []
+    for d in dirs:
+        if d.is_dir() and d.resolve() not in [o.resolve() for o in out]:
+            out.append(d)
+    return out
+
+
+def curated_names() -> list[str]:
+    """Names of the curated surfaces found in the ``roads/`` folders."""
+    names: set[str] = set()
+    for d in curated_dir():
+        for f in d.iterdir():
+            if f.suffix in (".npz", ".h5") and not f.name.startswith("_"):
+                names.add(f.stem)
+    return sorted(names)
+
+
+def find_curated(name: str) -> Path | None:
+    """Data file of curated surface ``name`` (``'dac-0-11'`` or ``'roads/dac-0-11'``)."""
+    stem = name[len("roads/") :] if name.startswith("roads/") else name
+    if "/" in stem or "\\" in stem or not stem:
+        return None
+    for d in curated_dir():
+        for suf in (".npz", ".h5"):
+            f = d / f"{stem}{suf}"
+            if f.is_file():
+                return f
+    return None
+
+
+def road_from_spec(spec: str | Road) -> Road:
+    """Build a :class:`Road` from a specification string.
+
+    Parameters
+    ----------
+    spec : str or Road
+        See :data:`SPEC_HELP`: ``flat``; ``sine:amp=,wl=``; ``step:h=,x=``;
+        ``cleat:h=,w=,x=``; ``iso8608:class=,length=,seed=``; ``texture:preset=,...``;
+        a file path; a curated name. Lengths take mm, m or um (bare numbers: mm).
+        A :class:`Road` is returned unchanged.
+
+    Returns
+    -------
+    Road
+
+    Raises
+    ------
+    RoadError
+        Unknown spec, bad parameters, or a file that cannot be read (with the reason).
+    """
+    if isinstance(spec, Road):
+        return spec
+    if not isinstance(spec, str | Path):
+        raise RoadError(f"road spec must be a string or a Road, got {type(spec).__name__}")
+    text = str(spec).strip()
+    if not text:
+        raise RoadError(f"empty road spec. {SPEC_HELP}")
+    kind, _, body = text.partition(":")
+    kind_l = kind.lower()
+    # Windows drive letters and files with ':' are paths, not specs
+    if kind_l == "flat" and not body:
+        return flat()
+    if kind_l in ("sine", "sin", "sinusoid"):
+        p = _params("sine", body, {"amp": "amp", "a": "amp", "wl": "wl", "phase": "phase"})
+        _need("sine", p, "amp", "wl")
+        phase = float(p.get("phase", "0"))
+        return sinusoid(parse_length(p["amp"], "amp"), parse_length(p["wl"], "wl"), phase)
+    if kind_l == "step":
+        p = _params("step", body, {"h": "h", "height": "h", "x": "x", "position": "x"})
+        _need("step", p, "h")
+        return step(parse_length(p["h"], "h"), parse_length(p.get("x", "0"), "x"))
+    if kind_l == "cleat":
+        p = _params("cleat", body, {"h": "h", "height": "h", "w": "w", "width": "w", "x": "x"})
+        _need("cleat", p, "h", "w")
+        return cleat(
+            parse_length(p["h"], "h"), parse_length(p["w"], "w"), parse_length(p.get("x", "0"))
+        )
+    if kind_l == "iso8608":
+        from ._synthesis import iso8608_road
+
+        p = _params(
+            "iso8608",
+            body,
+            {"class": "cls", "length": "length", "seed": "seed", "dx": "dx", "nmax": "nmax"},
+        )
+        _need("iso8608", p, "cls")
+        kw = {}
+        if "length" in p:
+            kw["length"] = parse_length(p["length"], "length")
+        if "dx" in p:
+            kw["spacing"] = parse_length(p["dx"], "dx")
+        if "nmax" in p:
+            kw["n_max"] = float(p["nmax"])
+        return iso8608_road(p["cls"], seed=int(p.get("seed", "0")), **kw)
+    if kind_l == "texture":
+        from ._synthesis import texture_road
+
+        p = _params(
+            "texture",
+            body,
+            {
+                "preset": "preset",
+                "length": "length",
+                "seed": "seed",
+                "mpd": "mpd",
+                "dx": "dx",
+                "width": "width",
+                "dy": "dy",
+                "lc": "lc",
+            },
+        )
+        _need("texture", p, "preset")
+        kw = {}
+        for key, arg in (("length", "length"), ("dx", "spacing"), ("mpd", "target_mpd")):
+            if key in p:
+                kw[arg] = parse_length(p[key], key)
+        for key, arg in (("width", "width"), ("dy", "dy"), ("lc", "lateral_correlation")):
+            if key in p:
+                kw[arg] = parse_length(p[key], key)
+        return texture_road(p["preset"], seed=int(p.get("seed", "0")), **kw)
+
+    from ._readers import read_road
+
+    path = Path(text)
+    if path.is_file():
+        return read_road(path)
+    cur = find_curated(text)
+    if cur is not None:
+        return read_road(cur)
+    if path.suffix.lower() in _SUFFIXES or "/" in text and not text.startswith("roads/"):
+        raise RoadError(f"road file not found: {text!r} (looked relative to {Path.cwd()})")
+    known = ", ".join(curated_names()) or "(no roads/ folder found)"
+    raise RoadError(f"unknown road spec {text!r}. Curated surfaces: {known}. {SPEC_HELP}")
