@@ -400,8 +400,11 @@ class ModalBasis:
         elif "mass_data" in d:
             shape = tuple(int(s) for s in np.asarray(d["mass_shape"]))
             mass = sp.csr_matrix(
-                (np.asarray(d["mass_data"]), np.asarray(d["mass_indices"]),
-                 np.asarray(d["mass_indptr"])),
+                (
+                    np.asarray(d["mass_data"]),
+                    np.asarray(d["mass_indices"]),
+                    np.asarray(d["mass_indptr"]),
+                ),
                 shape=shape,
             )
         else:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ._road import Road
+from ._road import Road, RoadError
 
 __all__ = ["road_summary"]
 
@@ -35,9 +35,23 @@ def road_summary(road: Road, *, spike_alpha: float | None = 3.0, mode: str = "sp
     if road.is_analytic:
         out["params"] = road.params
         return out
-    out["rms_mm"] = _r(float(np.std(road.z)) * 1e3)
-    if road.length >= 0.1:
-        from ._mpd import road_mpd
+    from ._mpd import road_mpd
+    from ._spectra import iso8608_fit, road_texture_spectrum
 
+    out["rms_mm"] = _r(float(np.std(road.z)) * 1e3)
+    out.update(
+        {"mpd_mm": None, "n_valid_segments": 0, "texture_bands_mm": [], "texture_level_db": []}
+    )
+    try:
         out.update(road_mpd(road, spike_alpha=spike_alpha, mode=mode).as_dict())
+    except RoadError as exc:
+        out["mpd_note"] = str(exc)
+    try:
+        out.update(road_texture_spectrum(road).as_dict())
+    except RoadError as exc:
+        out["texture_note"] = str(exc)
+    fit = iso8608_fit(road.profile(), road.spacing)
+    out["iso8608_class"] = None if fit is None else fit["iso8608_class"]
+    out["iso8608_gd_n0_m3"] = None if fit is None else float(f"{fit['gd_n0_m3']:.6g}")
+    out["iso8608_n_range"] = None if fit is None else [_r(v, 4) for v in fit["n_range"]]
     return out

@@ -229,6 +229,14 @@ def mpd(
         raise RoadError(f"spike_alpha must be positive (ISO: 3), got {spike_alpha}")
     from scipy.signal import sosfiltfilt
 
+    dx_data = float(np.mean(np.diff(x)))
+    if dx_data > spacing * (1 + 1e-6):
+        if dx_data > 1e-3 * (1 + 1e-6):
+            raise RoadError(
+                f"profile spacing {dx_data * 1e3:.4g} mm is coarser than the 1 mm ISO 13473-1 "
+                f"allows for MPD"
+            )
+        spacing = dx_data  # already coarser than asked: evaluate at the data's spacing
     dropout = ~np.isfinite(z)
     zc = _hold_and_interp(x, z)
     xr, zr = bin_resample(x, zc, spacing)

@@ -202,9 +202,9 @@ def road_from_samples(
     if med <= 0:
         raise RoadError(f"road {name!r}: distances do not increase")
     spread = float(np.max(np.abs(dx - med)) / med)
-    if spacing is None and spread <= 1e-6:
+    if spacing is None and spread <= 1e-4:  # uniform up to the printed digits
         return Road(
-            z, med, x0=float(x[0]), y=y, name=name, provenance=_prov(provenance, note),
+            z, float((x[-1] - x[0]) / (x.size - 1)), x0=float(x[0]), y=y, name=name, provenance=_prov(provenance, note),
             periodic=periodic, raw=raw, meta=meta,
         )  # fmt: skip
     step = med if spacing is None else float(spacing)
@@ -279,8 +279,11 @@ def read_table(
     name = name or path.stem
     header: list[str] | None = None
     rows: list[list[float]] = []
+    periodic = False
     with open(path, encoding="utf-8-sig", errors="replace") as fh:
         for lineno, line in enumerate(fh, 1):
+            if line.strip().lower() == "# periodic":
+                periodic = True
             s = line.split("#", 1)[0].strip()
             if not s:
                 continue
@@ -316,7 +319,7 @@ def read_table(
     if nc == 2:
         return road_from_samples(
             data[:, 0], data[:, 1], max_gap=max_gap, max_abs_height=max_abs_height,
-            name=name, provenance=prov,
+            name=name, provenance=prov, periodic=periodic,
         )  # fmt: skip
     x, y, z = data.T
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
@@ -332,10 +335,10 @@ def read_table(
     grid[iy, ix] = z
     if np.any(np.isnan(grid)) and np.count_nonzero(~np.isnan(z)) == z.size:
         raise RoadError(f"{path}: duplicated (x, y) pairs in the grid")
-    return _grid_road(ux, uy, grid, name, prov, max_gap, max_abs_height)
+    return _grid_road(ux, uy, grid, name, prov, max_gap, max_abs_height, periodic)
 
 
-def _grid_road(x, y, grid, name, prov, max_gap, max_abs_height) -> Road:
+def _grid_road(x, y, grid, name, prov, max_gap, max_abs_height, periodic=False) -> Road:
     dy = np.diff(y)
     if dy.size == 0:
         raise RoadError(f"road {name!r}: a map needs at least 2 lateral rows")
@@ -357,7 +360,7 @@ def _grid_road(x, y, grid, name, prov, max_gap, max_abs_height) -> Road:
         grid, y = np.stack(cols, axis=1), ys
     return road_from_samples(
         x, grid, y=y, max_gap=max_gap, max_abs_height=max_abs_height, name=name,
-        provenance=prov,
+        provenance=prov, periodic=periodic,
     )  # fmt: skip
 
 
@@ -620,9 +623,9 @@ def _read_h5(path: Path, name: str) -> Road:
 
 
 def save_road(road: Road, path: str | Path, *, compact: bool = False) -> Path:
-    """Write a sampled road to ``.npz`` or ``.h5``/``.hdf5``.
+    """Write a sampled road to ``.npz``, ``.h5``/``.hdf5`` (m) or ``.csv``/``.tsv`` (mm).
 
-    Heights in m (``units='m'``), ``spacing``/``x0``/``y`` in m, ``name``, ``provenance``,
+    Binary files: heights in m (``units='m'``), ``spacing``/``x0``/``y`` in m, ``name``, ``provenance``,
     ``periodic`` and ``meta`` (JSON). ``compact=True`` stores heights as int16 micrometres
     (``z_um``; range +-32 mm, 1 um resolution), for the curated files.
     """
@@ -661,8 +664,23 @@ def save_road(road: Road, path: str | Path, *, compact: bool = False) -> Path:
                     g.create_dataset(k, data=v, compression="gzip", compression_opts=6)
                 else:
                     g.attrs[k] = v
+    elif suf in (".csv", ".tsv", ".txt"):
+        sep = "\t" if suf == ".tsv" else ","
+        x = road.x * 1e3
+        head = f"# {road.name}: {road.provenance}\n".replace("\n#", " ")
+        head += "# periodic\n" if road.periodic else ""
+        if road.y is None:
+            data = np.column_stack([x, road.z * 1e3])
+            cols = ["x_mm", "z_mm"]
+        else:
+            xx, yy = np.meshgrid(x, road.y * 1e3)
+            data = np.column_stack([xx.ravel(), yy.ravel(), road.z.ravel() * 1e3])
+            cols = ["x_mm", "y_mm", "z_mm"]
+        with open(path, "w") as fh:
+            fh.write(head + sep.join(cols) + "\n")
+            np.savetxt(fh, data, fmt="%.6f", delimiter=sep)
     else:
-        raise RoadError(f"cannot save a road as {suf!r}: use .npz or .h5")
+        raise RoadError(f"cannot save a road as {suf!r}: use .npz, .h5 or .csv/.tsv (mm)")
     return path
 
 

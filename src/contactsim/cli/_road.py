@@ -1,0 +1,296 @@
+"""``contactsim road info|make|list``: inspect, convert and synthesise road surfaces.
+
+Files are in mm (heights and distances) unless said otherwise; the package's .npz/.h5
+files are in metres.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from ._main import CLIError
+
+__all__ = ["register"]
+
+_SPEC = (
+    "road: 'flat', 'sine:amp=0.5mm,wl=10mm', 'step:h=5mm,x=0.2m', "
+    "'cleat:h=10mm,w=20mm,x=0.2m', 'iso8608:class=C,length=100m,seed=1', "
+    "'texture:preset=sma-0-11,length=11m,seed=1,mpd=1.1mm', a file (.csv/.tsv/.txt x,z "
+    "or x,y,z in mm, .asc in mm, .npz/.h5 in m, CAPTIF .dat) or a curated name "
+    "(e.g. sma-0-11, roads/captif-chipseal). Lengths in specs take mm/m/um; bare numbers "
+    "are mm"
+)
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "road",
+        help="road surfaces: info (MPD, texture spectrum, ISO 8608 class), make, list",
+        description="Inspect, convert and synthesise road surfaces. Heights positive up; "
+        "text files in mm, .npz/.h5 in m.",
+    )
+    sub = p.add_subparsers(dest="road_command", metavar="ACTION")
+    sub.required = True
+
+    pi = sub.add_parser(
+        "info",
+        help="length, spacing, MPD (ISO 13473-1), texture spectrum (ISO 13473-4), ISO 8608",
+        description="Analyse a road: MPD per ISO 13473-1, texture level spectrum in "
+        "1/3-octave wavelength bands (dB re 1 um), ISO 8608 class.",
+    )
+    pi.add_argument("spec", help=_SPEC)
+    pi.add_argument("--json", action="store_true", help="print one JSON object")
+    pi.add_argument("--plot", metavar="FILE", help="write a figure (png/pdf/svg)")
+    pi.add_argument(
+        "--spike-alpha",
+        type=float,
+        default=3.0,
+        help="MPD spike threshold: |dz| >= alpha * dx marks a spike (ISO 13473-1: 3, "
+        "captif-slp batch: 6); 0 disables spike removal (default 3)",
+    )
+    pi.add_argument(
+        "--mode",
+        choices=("spot", "continuous"),
+        default="spot",
+        help="MPD mode: spot (slope removed per 100 mm segment) or continuous (174.2 mm "
+        "high-pass) (default spot)",
+    )
+    _reader_args(pi)
+    pi.set_defaults(func=_info)
+
+    pm = sub.add_parser(
+        "make",
+        help="write a road file from a spec, a texture spectrum, or the curated library",
+        description="Write a road to FILE (.npz/.h5 in m, .csv/.tsv in mm). From a SPEC "
+        "(analytic specs are sampled over --length-m at --dx-mm), from a texture spectrum "
+        "(--spectrum, random phase, optional MPD calibration), or (re)build the curated "
+        "library (--library DIR).",
+    )
+    pm.add_argument("spec", nargs="?", help=_SPEC)
+    pm.add_argument("--out", metavar="FILE", help="output file (.npz, .h5, .csv, .tsv)")
+    pm.add_argument(
+        "--spectrum",
+        metavar="FILE",
+        help="texture level spectrum to synthesise from: rows 'wavelength_mm, level_db' "
+        "(1/3-octave band centres, dB re 1 um)",
+    )
+    pm.add_argument("--length-m", type=float, help="length / period, m (default 12 m)")
+    pm.add_argument("--dx-mm", type=float, default=0.5, help="sample spacing, mm (0.5)")
+    pm.add_argument("--seed", type=int, default=0, help="random-phase seed (0)")
+    pm.add_argument("--mpd-mm", type=float, help="calibrate the amplitude to this MPD, mm")
+    pm.add_argument("--skew", type=float, help="impose this height skewness (-2 .. 2)")
+    pm.add_argument("--width-mm", type=float, help="make a 2D map this wide, mm")
+    pm.add_argument("--dy-mm", type=float, default=1.0, help="lateral spacing of a map, mm")
+    pm.add_argument(
+        "--lc-mm",
+        type=float,
+        help="lateral correlation length of a map, mm (default: half of each wavelength)",
+    )
+    ext = pm.add_mutually_exclusive_group()
+    ext.add_argument(
+        "--repeat", action="store_true", help="extend a sampled road to --length-m by repeating"
+    )
+    ext.add_argument(
+        "--mirror", action="store_true", help="extend a sampled road to --length-m by mirroring"
+    )
+    pm.add_argument(
+        "--library",
+        metavar="DIR",
+        help="(re)build the curated surfaces into DIR (with --captif for the measured one)",
+    )
+    pm.add_argument(
+        "--captif",
+        metavar="DIR",
+        help="folder of the CAPTIF .dat files for --library",
+    )
+    pm.add_argument("--json", action="store_true", help="print the written road's info as JSON")
+    _reader_args(pm)
+    pm.set_defaults(func=_make)
+
+    pl = sub.add_parser("list", help="list the curated surfaces found in roads/")
+    pl.add_argument("--json", action="store_true", help="print JSON")
+    pl.set_defaults(func=_list)
+
+
+def _reader_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--max-gap-mm",
+        type=float,
+        default=10.0,
+        help="longest drop-out gap interpolated when reading a file, mm (10)",
+    )
+    p.add_argument(
+        "--units",
+        choices=("mm", "m", "um"),
+        help="units of a .csv/.tsv/.txt/.asc file (default: header hint, else mm)",
+    )
+
+
+def _load(spec: str, args: argparse.Namespace):
+    from ..roads import read_road, road_from_spec
+    from ..roads._spec import find_curated
+
+    path = Path(spec)
+    if not path.is_file():
+        cur = find_curated(spec)
+        if cur is None:
+            return road_from_spec(spec)
+        path = cur
+    kw: dict = {"max_gap": args.max_gap_mm * 1e-3}
+    suf = path.suffix.lower()
+    if suf in (".npz", ".h5", ".hdf5"):
+        kw = {}
+    elif suf in (".csv", ".tsv", ".txt", ".asc") and args.units:
+        kw["units"] = args.units
+    return read_road(path, **kw)
+
+
+def _info(args: argparse.Namespace) -> int:
+    from ..roads._analysis import road_summary
+
+    road = _load(args.spec, args)
+    alpha = args.spike_alpha if args.spike_alpha and args.spike_alpha > 0 else None
+    info = road_summary(road, spike_alpha=alpha, mode=args.mode)
+    if args.plot:
+        from ..roads._plot import plot_road
+
+        plot_road(road, args.plot, spike_alpha=alpha, mode=args.mode)
+        info["plot"] = str(args.plot)
+    if args.json:
+        print(json.dumps(info, default=_jsonable))
+        return 0
+    _print_info(info)
+    return 0
+
+
+def _print_info(info: dict) -> None:
+    def f(v, unit=""):
+        return "-" if v is None else f"{v}{unit}"
+
+    print(f"road        {info['name']} ({info['kind']}{', periodic' if info['periodic'] else ''})")
+    print(f"source      {info['provenance']}")
+    print(f"length      {f(info['length_m'], ' m')}, spacing {f(info['spacing_mm'], ' mm')}")
+    if info.get("y_range_m"):
+        y0, y1 = info["y_range_m"]
+        print(f"width       {1e3 * (y1 - y0):.4g} mm (y = {y0} .. {y1} m)")
+    if info["kind"] == "analytic":
+        print(f"parameters  {info['params']}")
+        return
+    print(f"rms         {f(info.get('rms_mm'), ' mm')}")
+    if info.get("mpd_mm") is not None:
+        print(
+            f"MPD         {info['mpd_mm']:.4f} mm ({info['mpd_mode']}, spike alpha "
+            f"{info['spike_alpha']}; {info['n_valid_segments']}/{info['n_segments']} valid "
+            f"segments{'' if info['mpd_is_valid'] else ', NOT VALID: < 50 %'})"
+        )
+    else:
+        print(f"MPD         - ({info.get('mpd_note', 'not computed')})")
+    cls = info.get("iso8608_class")
+    print(
+        f"ISO 8608    class {f(cls)}"
+        + (
+            f" (Gd(n0) = {info['iso8608_gd_n0_m3']:.3g} m^3 from n = "
+            f"{info['iso8608_n_range'][0]} .. {info['iso8608_n_range'][1]} cycles/m)"
+            if cls
+            else ""
+        )
+    )
+    if info["texture_bands_mm"]:
+        print("texture     band (mm)  level (dB re 1 um)")
+        for b, lv in zip(info["texture_bands_mm"], info["texture_level_db"], strict=True):
+            print(f"            {b:9.3f}  {lv:6.1f}")
+
+
+def _make(args: argparse.Namespace) -> int:
+    import warnings
+
+    from ..roads import Road, RoadWarning, save_road
+
+    if args.library:
+        from ..roads import build_library
+
+        rows = build_library(args.library, captif_folder=args.captif)
+        for r in rows:
+            print(f"{r['file']:24s} MPD {r['mpd_mm']:.3f} mm  {r['length_m']} m", file=sys.stderr)
+        if args.json:
+            print(json.dumps(rows, default=_jsonable))
+        return 0
+    if not args.out:
+        raise CLIError("road make needs --out FILE (.npz/.h5 in m, .csv/.tsv in mm)")
+    if args.dx_mm <= 0 or not math.isfinite(args.dx_mm):
+        raise CLIError(f"--dx-mm must be positive, got {args.dx_mm}")
+    dx = args.dx_mm * 1e-3
+    if args.spectrum:
+        if args.spec:
+            raise CLIError("give either a SPEC or --spectrum FILE, not both")
+        from ..roads import read_spectrum, road_from_texture_spectrum
+
+        k, lv = read_spectrum(args.spectrum)
+        road = road_from_texture_spectrum(
+            k,
+            lv,
+            length=args.length_m or 12.0,
+            spacing=dx,
+            seed=args.seed,
+            target_mpd=None if args.mpd_mm is None else args.mpd_mm * 1e-3,
+            skew=args.skew,
+            width=None if args.width_mm is None else args.width_mm * 1e-3,
+            dy=args.dy_mm * 1e-3,
+            lateral_correlation=None if args.lc_mm is None else args.lc_mm * 1e-3,
+            name=Path(args.out).stem,
+            source=f"from {Path(args.spectrum).name}",
+        )
+    elif args.spec:
+        road = _load(args.spec, args)
+        if road.is_analytic:
+            if not args.length_m:
+                raise CLIError(f"analytic road {road.name!r}: give --length-m to sample it")
+            import numpy as np
+
+            n = int(round(args.length_m / dx)) + 1
+            x = dx * np.arange(n)
+            road = Road(road.height(x), dx, name=road.name, provenance=road.provenance)
+        elif args.repeat or args.mirror:
+            if not args.length_m:
+                raise CLIError("--repeat/--mirror need --length-m")
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", RoadWarning)
+                road = road.extended(args.length_m, "mirror" if args.mirror else "repeat")
+            for w in caught:
+                print(f"warning: {w.message}", file=sys.stderr)
+    else:
+        raise CLIError("road make needs a SPEC, --spectrum FILE or --library DIR")
+    path = save_road(road, args.out)
+    print(f"wrote {path} ({road!r})", file=sys.stderr)
+    if args.json:
+        print(json.dumps(road.info(), default=_jsonable))
+    return 0
+
+
+def _list(args: argparse.Namespace) -> int:
+    from ..roads import DEFAULT_ROAD, curated_names, find_curated
+
+    names = curated_names()
+    if args.json:
+        print(json.dumps({"default": DEFAULT_ROAD, "curated": names}))
+        return 0
+    if not names:
+        raise CLIError("no roads/ folder with curated surfaces found (cwd or the package's)")
+    for n in names:
+        mark = "  (default)" if n == DEFAULT_ROAD else ""
+        print(f"{n:20s} {find_curated(n)}{mark}")
+    return 0
+
+
+def _jsonable(v):
+    import numpy as np
+
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return str(v)
