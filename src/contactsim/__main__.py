@@ -1,4 +1,4 @@
-"""``python -m contactsim``: the command-line interface."""
+"""``python -m contactsim``."""
 
 import sys
 
