@@ -15,6 +15,7 @@ SUBCOMMANDS = [
     "eigen",
     "green",
     "campbell",
+    "road",
 ]
 
 

@@ -203,8 +203,9 @@ def road_from_samples(
         raise RoadError(f"road {name!r}: distances do not increase")
     spread = float(np.max(np.abs(dx - med)) / med)
     if spacing is None and spread <= 1e-4:  # uniform up to the printed digits
+        step = float((x[-1] - x[0]) / (x.size - 1))
         return Road(
-            z, float((x[-1] - x[0]) / (x.size - 1)), x0=float(x[0]), y=y, name=name, provenance=_prov(provenance, note),
+            z, step, x0=float(x[0]), y=y, name=name, provenance=_prov(provenance, note),
             periodic=periodic, raw=raw, meta=meta,
         )  # fmt: skip
     step = med if spacing is None else float(spacing)
@@ -625,9 +626,9 @@ def _read_h5(path: Path, name: str) -> Road:
 def save_road(road: Road, path: str | Path, *, compact: bool = False) -> Path:
     """Write a sampled road to ``.npz``, ``.h5``/``.hdf5`` (m) or ``.csv``/``.tsv`` (mm).
 
-    Binary files: heights in m (``units='m'``), ``spacing``/``x0``/``y`` in m, ``name``, ``provenance``,
-    ``periodic`` and ``meta`` (JSON). ``compact=True`` stores heights as int16 micrometres
-    (``z_um``; range +-32 mm, 1 um resolution), for the curated files.
+    Binary files: heights in m (``units='m'``), ``spacing``/``x0``/``y`` in m, ``name``,
+    ``provenance``, ``periodic`` and ``meta`` (JSON). ``compact=True`` stores heights as
+    int16 micrometres (``z_um``; range +-32 mm, 1 um resolution), for the curated files.
     """
     if road.is_analytic:
         return road.save(path)
