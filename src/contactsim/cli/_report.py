@@ -37,7 +37,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--road",
-        default="sine:amp=0.5mm,wl=20mm",
+        default="sma-0-11",
         help="road spec of the contact runs (heights in mm in specs)",
     )
     p.add_argument(

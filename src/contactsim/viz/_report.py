@@ -217,18 +217,26 @@ def speed_metrics(fs: dict[float, np.ndarray], n: int = 50, f_band: float | None
 
 
 def contact_metrics(
-    t: np.ndarray, total: np.ndarray, centroid_x: np.ndarray, *, t_skip: float = 0.0
+    t: np.ndarray,
+    total: np.ndarray,
+    centroid_x: np.ndarray,
+    *,
+    t_skip: float = 0.0,
+    f_max: float = 1000.0,
 ) -> dict[str, float]:
-    """Numbers of one contact run: mean, peak and RMS-fluctuation of the total force (N),
-    the spectral centroid of the force fluctuation (Hz) and the mean force centroid x (m).
-    ``t_skip`` (s) drops an initial stretch."""
+    """Numbers of one contact run: mean, peak and RMS fluctuation of the total force (N),
+    the spectral centroid of the force fluctuation below ``f_max`` (Hz: the tyre's modal
+    range; above it texture and tread compliance dominate) and the mean force centroid x
+    (mm). ``t_skip`` (s) drops an initial stretch."""
     m = t >= t[0] + t_skip
     f = np.asarray(total)[m]
     dt = float(np.median(np.diff(t)))
     fluct = f - f.mean()
     spec = np.abs(np.fft.rfft(fluct * np.hanning(len(f)))) ** 2
     freq = np.fft.rfftfreq(len(f), dt)
-    sc = float(np.sum(freq * spec) / np.sum(spec)) if np.sum(spec) > 0 else float("nan")
+    band = freq <= f_max
+    p = spec[band]
+    sc = float(np.sum(freq[band] * p) / np.sum(p)) if np.sum(p) > 0 else float("nan")
     return {
         "mean_force_N": float(f.mean()),
         "peak_force_N": float(f.max()),
@@ -492,7 +500,7 @@ def _assess(m: dict[str, Any]) -> list[Verdict]:
                 "Sec. 6: lower frequencies are present in the loaded tyre's contact force",
                 bool(ok_freq),
                 "spectral centroids as above",
-                "spectral centroid of the force fluctuation lower for the loaded tyre",
+                "spectral centroid (0-1000 Hz) of the force fluctuation lower for the loaded tyre",
             )
         )
         if len(speeds) >= 2:
@@ -561,7 +569,7 @@ class StudyConfig:
     n_fig3: int = 50
     n_fig4: int = 60
     contact_speeds_kmh: tuple = (60.0, 100.0)
-    road: str = "sine:amp=0.5mm,wl=20mm"
+    road: str = "sma-0-11"
     contact_duration: float = 0.1
     contact_dt: float = 1e-4
     alpha: float = 30.0
