@@ -81,12 +81,10 @@ def synthetic_rows(sizes, tmp: Path):
 
 def simulation_row(args, tmp: Path):
     try:
-        import contactsim
-        from contactsim.viz import log_result
-
-        simulate = contactsim.simulate
+        from contactsim.contact import simulate
         from contactsim.tyres import resolve
-    except (ImportError, AttributeError) as exc:
+        from contactsim.viz import log_result
+    except ImportError as exc:
         return {"case": "simulation", "skipped": f"engine not available: {exc}"}
     tyre = resolve(args.tyre)
     t0 = time.perf_counter()
@@ -98,8 +96,22 @@ def simulation_row(args, tmp: Path):
         dt=args.dt,
     )
     sim_s = time.perf_counter() - t0
-    st = log_result(res, tmp / "sim.rrd", tyre=None, campbell_speeds_kmh=None)
-    st_t = log_result(res, tmp / "sim_tyre.rrd", tyre=tyre, campbell_speeds_kmh=None)
+    # warm the kernels once so sim_s is the run, not the Numba compilation
+    t0 = time.perf_counter()
+    res = simulate(tyre, args.road, speed_kmh=args.speed_kmh, duration=args.duration, dt=args.dt)
+    sim_s = time.perf_counter() - t0
+    # best of two: the first call also pays one-off imports
+    st = min(
+        (log_result(res, tmp / "sim.rrd", campbell_speeds_kmh=None) for _ in range(2)),
+        key=lambda s: s.seconds,
+    )
+    st_t = min(
+        (
+            log_result(res, tmp / "sim_tyre.rrd", tyre=tyre, campbell_speeds_kmh=None)
+            for _ in range(2)
+        ),
+        key=lambda s: s.seconds,
+    )
     return {
         "case": f"simulation {args.tyre} {args.speed_kmh:g} km/h",
         "steps": int(len(res.t)),
@@ -124,7 +136,7 @@ def main(argv=None):
         help="STEPSxNODES of the synthetic results",
     )
     ap.add_argument("--tyre", default="builtin:ring-loaded")
-    ap.add_argument("--road", default=None, help="road spec for the real run (default flat)")
+    ap.add_argument("--road", default="sma-0-11", help="road spec of the real run")
     ap.add_argument("--duration", type=float, default=0.2, help="s")
     ap.add_argument("--dt", type=float, default=1e-4, help="s")
     ap.add_argument("--speed-kmh", type=float, default=60.0, help="km/h")
