@@ -218,3 +218,18 @@ def test_truncate_modes_model_equals_truncated_basis():
     assert truncate_modes(basis, None) == (basis, 0)
     with pytest.raises(ValueError, match="below"):
         truncate_modes(basis, 1.0)
+
+
+def test_paper_nodes_recorded_by_the_builder_win():
+    from contactsim.rolling import RollingModel
+    from contactsim.viz._report import truncate_modes
+
+    basis = analytic_ring(n_max=10)
+    model = RollingModel.from_basis(basis, nodes="contact")
+    cn = [int(i) for i in basis.contact_nodes]
+    model.extra["paper_nodes"] = {"1": cn[0], "2": cn[1], "3": cn[2], "4": cn[3]}
+    trunc, _ = truncate_modes(model, 800.0)  # a new object: the record lives in .extra
+    nodes = select_paper_nodes(trunc)
+    assert [nodes[k]["id"] for k in (1, 2, 3, 4)] == cn[:4]
+    row = model.row(cn[2])
+    np.testing.assert_allclose(nodes[3]["theta_deg"], np.degrees(model.theta_ref[row]))

@@ -81,6 +81,25 @@ def select_paper_nodes(tyre, *, y_tol: float = 5e-3) -> dict[int, dict[str, Any]
         ``{label: {"id": int or None, "theta_deg": float, "y_m": float, "note": str}}`` with
         the angle and offset actually chosen.
     """
+    given = getattr(tyre, "paper_nodes", None) or {
+        int(k): int(v)
+        for k, v in (getattr(tyre, "extra", None) or {}).get("paper_nodes", {}).items()
+    }
+    if given and all(k in given for k in PAPER_NODES):
+        # the builder's own choice (the FE tyre records its nodes 1-4)
+        ids = np.asarray(getattr(tyre, "node_ids", np.arange(len(tyre.theta_ref))), int)
+        ref = np.asarray(getattr(tyre, "positions_ref", getattr(tyre, "nodes_ref", None)), float)
+        out = {}
+        for k in PAPER_NODES:
+            nid = int(given[k])
+            row = int(np.flatnonzero(ids == nid)[0]) if hasattr(tyre, "node_ids") else nid
+            out[k] = {
+                "id": nid,
+                "theta_deg": math.degrees(float(tyre.theta_ref[row])),
+                "y_m": float(ref[row, 1]),
+                "note": "the tyre builder's paper node",
+            }
+        return out
     if hasattr(tyre, "modes") and hasattr(tyre, "section"):
         ids = np.arange(tyre.n_nodes)
         ref = np.asarray(tyre.nodes_ref, float)
@@ -811,9 +830,10 @@ def _build_heavy(loaded_spec, load_N: float, n_modes: int, progress: bool):
 
             return build_loaded_ring(load=load_N, name=f"ring loaded {load_N:.0f} N"), ""
         if spec == "builtin:fe3d":
-            from ..tyres.fe3d import build_fe3d
+            from ..tyres.fe3d import cached_build_fe3d
 
-            return build_fe3d(load_N=load_N, n_modes=n_modes, progress=progress), ""
+            basis, _ = cached_build_fe3d(load_N=load_N, n_modes=n_modes, progress=progress)
+            return basis, ""
     except ImportError as exc:
         return None, f"cannot build the {load_N:.0f} N tyre ({exc}): Fig. 3 has two curves"
     return None, (
