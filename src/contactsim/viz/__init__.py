@@ -5,6 +5,7 @@ Nothing here imports rerun or matplotlib at import time.
 
 from ._blueprint import default_blueprint
 from ._plots import campbell_figure, campbell_png
+from ._plots_core import plot_campbell, plot_green
 from ._rerun import LogStats, campbell_data, frame_indices, log_result, pick_nodes
 from ._viewer import check_rrd_file, display_available, no_display_message, viewer_command
 
@@ -20,5 +21,7 @@ __all__ = [
     "log_result",
     "no_display_message",
     "pick_nodes",
+    "plot_campbell",
+    "plot_green",
     "viewer_command",
 ]
