@@ -204,6 +204,8 @@ def test_bad_inputs(tmp_path, result):
         log_result(replace(result, t=result.t[::-1].copy()), tmp_path / "c.rrd")
     with pytest.raises(ValueError, match="no speed"):
         log_result(replace(result, params={}), tmp_path / "d.rrd", road=lambda x, y: 0 * x)
+    with pytest.raises(ValueError, match="nowhere to log"):
+        log_result(result)
     with pytest.raises(ValueError, match="not a contact-node index"):
         log_result(result, tmp_path / "e.rrd", nodes=[999])
     with pytest.raises(ValueError, match="has no attribute 't'"):

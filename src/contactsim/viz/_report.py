@@ -897,6 +897,16 @@ def _summary_md(cfg, metrics, verdicts, notes, files, timings, seconds, tyres, h
         f"alpha = {cfg.alpha:g} 1/s, beta = {cfg.beta:g} s; Green's functions at dt = "
         f"{cfg.dt:g} s over 0-{cfg.duration:g} s, vertical (z) excitation and response."
     )
+    if "contact" in metrics:
+        L += [
+            "",
+            f"Contact runs: both tyres on the road `{cfg.road}` at "
+            + ", ".join(f"{v:g}" for v in cfg.contact_speeds_kmh)
+            + f" km/h for {cfg.contact_duration:g} s at dt = {cfg.contact_dt:g} s, the "
+            "unloaded tyre pressed to the loaded tyre's load by a static contact solve, "
+            "the engine's default tread compliance (Winkler layer); the first 10 % of each "
+            "run is left out of the statistics.",
+        ]
     L += [
         "",
         "## Conclusions of the paper, checked",
@@ -909,6 +919,15 @@ def _summary_md(cfg, metrics, verdicts, notes, files, timings, seconds, tyres, h
         L.append(f"| {i} | {v.claim} | {mark} | {v.evidence} | {v.criterion} |")
     n_yes = sum(v.holds is True for v in verdicts)
     L += ["", f"{n_yes} of {len(verdicts)} checked conclusions hold for these tyres.", ""]
+    L += [
+        "How to read: 'yes' means the built-in tyre shows the paper's effect by the stated "
+        "criterion, '**no**' that it does not (the numbers say by how much), 'n/a' that the "
+        "inputs were missing (see Notes). The force-centroid check uses the paper's "
+        "formulation on a textured road, where any forward shift is dynamic: on a flat road "
+        "f = f0 at every speed (CONVENTIONS section 5); the steady convective load of the "
+        "static deformation, which would shift it, is beyond the paper and not used here.",
+        "",
+    ]
     L += ["## Paper nodes used", ""]
     for name, nodes in metrics.get("nodes", {}).items():
         parts = []

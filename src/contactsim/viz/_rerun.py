@@ -441,6 +441,11 @@ def _recording(path, spawn: bool, recording, app_id: str, blueprint):
 
     from ._viewer import display_available, no_display_message
 
+    if recording is None and path is None and not spawn:
+        raise ValueError(
+            "nowhere to log: give a path (.rrd file), spawn=True (live viewer) or an open "
+            "rerun.RecordingStream as recording="
+        )
     if recording is not None:
         rec = recording
     else:
