@@ -138,7 +138,7 @@ def road_from_samples(
         Lateral positions of the rows of a 2D ``z``, m.
     spacing : float, optional
         Resample onto this uniform spacing, m. Default: keep the samples if uniform,
-        else resample at the median spacing (with a :class:`RoadWarning` if the spacing
+        else resample at the mean spacing (with a :class:`RoadWarning` if the spacing
         varies by more than 5 %; within that it is rounding of the printed distances).
     max_gap : float
         Longest drop-out run interpolated, m; longer ones raise :class:`RoadError`.
@@ -208,7 +208,8 @@ def road_from_samples(
             z, step, x0=float(x[0]), y=y, name=name, provenance=_prov(provenance, note),
             periodic=periodic, raw=raw, meta=meta,
         )  # fmt: skip
-    step = med if spacing is None else float(spacing)
+    mean_dx = float((x[-1] - x[0]) / (x.size - 1))
+    step = mean_dx if spacing is None else float(spacing)
     if not (math.isfinite(step) and step > 0):
         raise RoadError(f"spacing must be a positive length in m, got {spacing}")
     n = int(math.floor((x[-1] - x[0]) / step * (1 + 1e-12))) + 1

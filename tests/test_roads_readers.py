@@ -1,0 +1,182 @@
+"""Readers on real and written files: CSV/TSV, (x, y, z) grids, ESRI ASCII, npz/h5, CAPTIF."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from contactsim.roads import (
+    Road,
+    RoadError,
+    read_captif,
+    read_captif_raw,
+    read_road,
+    road_from_spec,
+    road_mpd,
+    save_road,
+)
+
+CAPTIF = Path("/work/shared/data/roads/captif-chipseal")
+STATIONS = [
+    "20211011_aylesbury_dec_station_0.dat",
+    "20211011_aylesbury_dec_station_1.dat",
+    "20211011_aylesbury_dec_station_10.dat",
+]
+needs_captif = pytest.mark.skipif(not CAPTIF.is_dir(), reason="CAPTIF data folder not present")
+
+
+def test_csv_tsv_whitespace_and_header_units(tmp_path):
+    x = np.arange(0, 50.0, 0.5)  # mm
+    z = 0.8 * np.sin(2 * np.pi * x / 8.0)  # mm
+    (tmp_path / "a.csv").write_text(
+        "# a comment\nx_mm,z_mm\n" + "".join(f"{a},{b}\n" for a, b in zip(x, z, strict=True))
+    )
+    (tmp_path / "b.tsv").write_text("".join(f"{a}\t{b}\n" for a, b in zip(x, z, strict=True)))
+    (tmp_path / "c.txt").write_text(
+        "x (m)  z (m)\n" + "".join(f"{a / 1e3} {b / 1e3}\n" for a, b in zip(x, z, strict=True))
+    )
+    for name in ("a.csv", "b.tsv", "c.txt"):
+        r = read_road(tmp_path / name)
+        assert_allclose(r.z, z * 1e-3, atol=1e-12, err_msg=name)
+        assert r.spacing == pytest.approx(0.5e-3) and not r.is_2d
+    assert_allclose(road_from_spec(str(tmp_path / "a.csv")).x, x * 1e-3, atol=1e-12)
+
+
+def test_xyz_grid_and_its_errors(tmp_path):
+    x = np.arange(0, 10.0, 1.0)
+    y = np.array([-2.0, 0.0, 2.0])
+    xx, yy = np.meshgrid(x, y)
+    zz = 0.1 * xx + 0.01 * yy
+    rows = np.column_stack([xx.ravel(), yy.ravel(), zz.ravel()])
+    rng = np.random.default_rng(0)
+    rows = rows[rng.permutation(len(rows))]
+    f = tmp_path / "map.csv"
+    np.savetxt(f, rows, delimiter=",", header="x,y,z", comments="")
+    r = read_road(f)
+    assert r.is_2d and r.z.shape == (3, 10)
+    assert_allclose(r.height([3.5e-3], [1e-3]), [0.35e-3 + 0.01e-3], atol=1e-12)
+    np.savetxt(f, rows[:-1], delimiter=",")
+    with pytest.raises(RoadError, match="full grid"):
+        read_road(f)
+    f.write_text("1,2,3,4\n5,6,7,8\n")
+    with pytest.raises(RoadError, match="expected 2 columns"):
+        read_road(f)
+    f.write_text("0,1\n1,2\nabc,4\n")
+    with pytest.raises(RoadError, match="line 3 is not numeric"):
+        read_road(f)
+    f.write_text("0,1\n1,2,3\n")
+    with pytest.raises(RoadError, match="different numbers of columns"):
+        read_road(f)
+
+
+def test_esri_ascii_grid_orientation_and_nodata(tmp_path):
+    # 3 rows (top row is the largest y), 6 columns, mm; one NODATA drop-out
+    data = (
+        np.array([[3, 3, 3, 3, 3, 3], [2, 2, -9999, 2, 2, 2], [1, 1, 1, 1, 1, 1]], dtype=float)
+        * 0.1
+    )
+    data[1, 2] = -9999
+    head = "ncols 6\nnrows 3\nxllcorner 0\nyllcorner -1.5\ncellsize 1\nNODATA_value -9999\n"
+    body = "\n".join(" ".join(f"{v:g}" for v in row) for row in data)
+    f = tmp_path / "g.asc"
+    f.write_text(head + body + "\n")
+    r = read_road(f)
+    assert r.is_2d and r.z.shape == (3, 6)
+    assert_allclose(r.y, [-1e-3, 0.0, 1e-3], atol=1e-15)
+    assert_allclose(r.z[0], 0.1e-3, err_msg="bottom row (smallest y) is the last in the file")
+    assert_allclose(r.z[2], 0.3e-3)
+    assert_allclose(r.z[1, 2], 0.2e-3, err_msg="NODATA filled by interpolation")
+    f.write_text("ncols 7\nnrows 3\ncellsize 1\n" + body)
+    with pytest.raises(RoadError, match="found 18"):
+        read_road(f)
+    f.write_text("ncols 6\nnrows 3\n" + body)
+    with pytest.raises(RoadError, match="cellsize"):
+        read_road(f)
+
+
+@pytest.mark.parametrize("suffix", [".npz", ".h5", ".csv"])
+def test_save_load_roundtrip(tmp_path, suffix):
+    rng = np.random.default_rng(3)
+    r = Road(rng.normal(size=(4, 40)) * 1e-3, 0.5e-3, x0=0.1, y=np.arange(4) * 1e-3 - 1.5e-3,
+             name="rt", provenance="test", periodic=True)  # fmt: skip
+    p = save_road(r, tmp_path / f"r{suffix}")
+    b = read_road(p)
+    tol = 1e-9 if suffix == ".csv" else 0
+    assert_allclose(b.z, r.z, atol=tol) and b.periodic
+    assert b.spacing == pytest.approx(r.spacing) and b.x0 == pytest.approx(r.x0)
+    assert_allclose(b.y, r.y, atol=1e-12)
+    if suffix != ".csv":
+        assert b.name == "rt" and b.provenance == "test"
+    c = read_road(save_road(Road(r.z[0], r.spacing), tmp_path / "c.npz", compact=True))
+    assert_allclose(c.z, r.z[0], atol=0.5e-6, err_msg="int16 micrometre storage")
+
+
+def test_read_road_bad_files(tmp_path):
+    with pytest.raises(RoadError, match="not found"):
+        read_road(tmp_path / "nope.csv")
+    (tmp_path / "x.xyz").write_text("1 2\n")
+    with pytest.raises(RoadError, match="unknown road file type"):
+        read_road(tmp_path / "x.xyz")
+    (tmp_path / "x.dat").write_text("Road Name\tX\n1\t2\t3\n")
+    with pytest.raises(RoadError, match="not a CAPTIF"):
+        read_road(tmp_path / "x.dat")
+    np.savez(tmp_path / "e.npz", q=np.zeros(3))
+    with pytest.raises(RoadError, match="no 'z' array"):
+        read_road(tmp_path / "e.npz")
+
+
+@needs_captif
+@pytest.mark.parametrize("station", STATIONS)
+def test_captif_files_quirks_handled(station):
+    meta, x, z = read_captif_raw(CAPTIF / station)
+    assert meta["Road Name"] == "CAPTIF" and np.all(np.diff(x) > 0)
+    assert np.isnan(z).sum() > 1000 and np.nanmax(z) > 40, "raw file has drop-outs and plates"
+    r = read_captif(CAPTIF / station)
+    assert r.spacing == pytest.approx(0.5e-3)
+    assert 1.75 < r.length < 1.85, "about 1.8 m between the end plates"
+    assert np.all(np.isfinite(r.z)) and np.max(np.abs(r.z)) < 0.012, "plates and spikes gone"
+    assert r.raw is not None and np.isnan(r.raw[1]).any(), "raw trace keeps drop-outs for MPD"
+    native = read_captif(CAPTIF / station, spacing=None)
+    assert native.spacing == pytest.approx(0.0375e-3, rel=0.01)
+    with pytest.raises(RoadError, match="max_gap"):
+        read_captif(CAPTIF / station, max_gap=1e-3)
+
+
+@needs_captif
+def test_captif_mpd_matches_captif_slp_reference():
+    """captif-slp's test suite (process_files: alpha 6, plates detected, 0.5 mm, spot) pins
+    MPD and stdev of these three files; our independent implementation agrees within 0.1 %
+    (their order is the folder listing, so compare sorted)."""
+    ref_mpd = sorted([3.420159709285714, 3.0331992396875003, 3.2777511138235296])
+    ref_sd = [0.44966725032778604, 0.8103657268479817, 0.8530880184893223]
+    res = sorted(
+        (road_mpd(read_captif(CAPTIF / s), spike_alpha=6.0) for s in STATIONS),
+        key=lambda r: r.mpd,
+    )
+    assert_allclose([r.mpd * 1e3 for r in res], ref_mpd, rtol=1e-3, err_msg="MPD vs captif-slp")
+    assert_allclose(sorted(r.stdev * 1e3 for r in res), sorted(ref_sd), rtol=1e-2, err_msg="stdev")
+    assert all(r.is_valid for r in res)
+
+
+def test_captif_reader_on_synthetic_file_with_all_quirks(tmp_path):
+    """A small file in the CAPTIF layout: end plates, a drop-out, rows out of order."""
+    dx = 0.05
+    x = np.arange(0, 300.0, dx)
+    z = 2.0 * np.sin(2 * np.pi * x / 7.0)
+    z[(x > 10) & (x < 30)] = 45.0
+    z[(x > 270) & (x < 290)] = 45.0
+    z[3000:3020] = np.nan
+    rows = list(zip(np.arange(1, x.size + 1), x, z, strict=True))
+    rows[-5], rows[-4] = rows[-4], rows[-5]
+    lines = ["Road Name\tTEST\t", "*****DATA*****\t\t", "Data Point No:\tDistance (mm)\tDepth (mm)"]
+    lines += [f"{p:.3f}\t{a:.3f}\t{'NaN' if np.isnan(b) else f'{b:.3f}'}" for p, a, b in rows]
+    f = tmp_path / "t.dat"
+    f.write_text("\r\n".join(lines) + "\r\n")
+    r = read_captif(f, spacing=None)
+    assert r.meta["Road Name"] == "TEST"
+    assert r.meta["plate_start_mm"] == pytest.approx(32.0, abs=0.06)
+    assert r.meta["plate_end_mm"] == pytest.approx(268.0, abs=0.06)
+    assert np.max(np.abs(r.z)) < 2.001e-3
+    xi = r.x0 + np.linspace(0.01, 0.2, 50)
+    assert_allclose(r.height(xi), 2e-3 * np.sin(2 * np.pi * (xi * 1e3 + 32.0) / 7.0), atol=2e-5)
