@@ -17,13 +17,13 @@ from contactsim.roads import (
     save_road,
 )
 
-CAPTIF = Path("/work/shared/data/roads/captif-chipseal")
+#: the repository's copy of the measured files (xz-compressed, byte-identical)
+CAPTIF = Path(__file__).resolve().parents[1] / "roads" / "captif-chipseal-raw"
 STATIONS = [
-    "20211011_aylesbury_dec_station_0.dat",
-    "20211011_aylesbury_dec_station_1.dat",
-    "20211011_aylesbury_dec_station_10.dat",
+    "20211011_aylesbury_dec_station_0.dat.xz",
+    "20211011_aylesbury_dec_station_1.dat.xz",
+    "20211011_aylesbury_dec_station_10.dat.xz",
 ]
-needs_captif = pytest.mark.skipif(not CAPTIF.is_dir(), reason="CAPTIF data folder not present")
 
 
 def test_csv_tsv_whitespace_and_header_units(tmp_path):
@@ -126,7 +126,6 @@ def test_read_road_bad_files(tmp_path):
         read_road(tmp_path / "e.npz")
 
 
-@needs_captif
 @pytest.mark.parametrize("station", STATIONS)
 def test_captif_files_quirks_handled(station):
     meta, x, z = read_captif_raw(CAPTIF / station)
@@ -143,7 +142,6 @@ def test_captif_files_quirks_handled(station):
         read_captif(CAPTIF / station, max_gap=1e-3)
 
 
-@needs_captif
 def test_captif_mpd_matches_captif_slp_reference():
     """captif-slp's test suite (process_files: alpha 6, plates detected, 0.5 mm, spot) pins
     MPD and stdev of these three files; our independent implementation agrees within 0.1 %

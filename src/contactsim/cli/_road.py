@@ -132,6 +132,7 @@ def _reader_args(p: argparse.ArgumentParser) -> None:
 
 def _load(spec: str, args: argparse.Namespace):
     from ..roads import read_road, road_from_spec
+    from ..roads._readers import file_kind
     from ..roads._spec import find_curated
 
     path = Path(spec)
@@ -141,7 +142,7 @@ def _load(spec: str, args: argparse.Namespace):
             return road_from_spec(spec)
         path = cur
     kw: dict = {"max_gap": args.max_gap_mm * 1e-3}
-    suf = path.suffix.lower()
+    suf = file_kind(path)
     if suf in (".npz", ".h5", ".hdf5"):
         kw = {}
     elif suf in (".csv", ".tsv", ".txt", ".asc") and args.units:

@@ -99,7 +99,7 @@ CURATED: dict[str, dict[str, Any]] = {
     "captif-chipseal": {"kind": "measured", "source": "CAPTIF SLP (captif-slp test data, MIT)"},
     **{name: {"kind": "synthesised", "preset": name, "seed": i + 1}
        for i, name in enumerate(TEXTURE_PRESETS)},
-    "sma-0-11-map": {"kind": "synthesised 2D", "preset": "sma-0-11", "seed": 101,
+    "sma-0-11-map": {"kind": "synthesised", "preset": "sma-0-11", "seed": 101,
                      "length": 3.0, "spacing": 1e-3, "width": 0.16, "dy": 1e-3},
 }  # fmt: skip
 
@@ -123,7 +123,10 @@ def build_captif_chipseal(folder: str | Path, blend: float = 5e-3) -> Road:
     folder = Path(folder)
     parts = []
     for fn in _CAPTIF_STATIONS:
-        r = read_captif(folder / fn)
+        f = folder / fn
+        if not f.is_file() and (folder / f"{fn}.xz").is_file():
+            f = folder / f"{fn}.xz"
+        r = read_captif(f)
         x = np.arange(r.nx) * r.spacing
         p = np.polyfit(x, r.z, 1)
         parts.append(r.z - np.polyval(p, x))
@@ -157,7 +160,9 @@ def build_library(
 
     Each surface is written as ``<name>.npz`` (int16 micrometre heights) with a
     ``<name>.json`` summary (MPD, texture spectrum, ISO 8608 class) measured by the
-    package on the written data.
+    package on the written data. ``captif_folder`` holds the CAPTIF station files
+    (``.dat`` or ``.dat.xz``; the repository keeps them in ``roads/captif-chipseal-raw``);
+    without it the measured surface is skipped.
     """
     from ._analysis import road_summary
     from ._readers import read_road, save_road
@@ -180,6 +185,11 @@ def build_library(
         path = save_road(road, out / f"{name}.npz", compact=True)
         back = read_road(path)  # summarise what was stored (int16 um rounding included)
         info = road_summary(back)
+        from ._mpd import road_mpd
+
+        a6 = road_mpd(back, spike_alpha=6.0)
+        info["mpd_alpha6_mm"] = round(a6.mpd * 1e3, 6)
+        info["n_valid_segments_alpha6"] = a6.n_valid_segments
         info["file"] = path.name
         info["file_bytes"] = path.stat().st_size
         info["kind"] = spec["kind"]

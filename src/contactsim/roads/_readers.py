@@ -21,6 +21,7 @@ from ._road import Road, RoadError, RoadWarning
 __all__ = [
     "read_road",
     "save_road",
+    "file_kind",
     "read_table",
     "read_asc",
     "read_captif",
@@ -51,6 +52,29 @@ def _unit_factor(units: str) -> float:
         return _UNIT[units]
     except KeyError:
         raise RoadError(f"units must be one of 'mm', 'm', 'um', got {units!r}") from None
+
+
+_COMPRESSED = {".gz": "gzip", ".xz": "lzma", ".bz2": "bz2"}
+
+
+def file_kind(path: str | Path) -> str:
+    """The data suffix of a road file, ignoring a compression suffix (``a.dat.xz`` ->
+    ``.dat``)."""
+    sufs = [s.lower() for s in Path(path).suffixes]
+    if sufs and sufs[-1] in _COMPRESSED:
+        sufs = sufs[:-1]
+    return sufs[-1] if sufs else ""
+
+
+def _open_text(path: Path, encoding: str = "utf-8"):
+    """Open a text file, transparently decompressing ``.gz``, ``.xz`` and ``.bz2``."""
+    import importlib
+
+    comp = path.suffix.lower()
+    if comp in _COMPRESSED:
+        mod = importlib.import_module(_COMPRESSED[comp])
+        return mod.open(path, "rt", encoding=encoding, errors="replace")
+    return open(path, encoding=encoding, errors="replace")
 
 
 # --------------------------------------------------------------------------- cleaning
@@ -282,7 +306,7 @@ def read_table(
     header: list[str] | None = None
     rows: list[list[float]] = []
     periodic = False
-    with open(path, encoding="utf-8-sig", errors="replace") as fh:
+    with _open_text(path, "utf-8-sig") as fh:
         for lineno, line in enumerate(fh, 1):
             if line.strip().lower() == "# periodic":
                 periodic = True
@@ -385,7 +409,7 @@ def read_asc(
     name = name or path.stem
     f = _unit_factor(units)
     head: dict[str, float] = {}
-    with open(path, encoding="utf-8", errors="replace") as fh:
+    with _open_text(path) as fh:
         lines = fh.read().splitlines()
     i = 0
     while i < len(lines):
@@ -440,7 +464,7 @@ def read_captif_raw(path: str | Path) -> tuple[dict, np.ndarray, np.ndarray]:
     """
     path = Path(path)
     meta: dict[str, str] = {}
-    with open(path, encoding="utf-8", errors="replace") as fh:
+    with _open_text(path) as fh:
         text = fh.read()
     head, sep, body = text.partition("*****DATA*****")
     if not sep:
@@ -548,6 +572,7 @@ def read_captif(
     name = name or path.stem
     meta, x_mm, z_mm = read_captif_raw(path)
     x_mm, z_mm, pinfo = captif_trim(x_mm, z_mm)
+    name = name.removesuffix(".dat")
     x, z = x_mm * 1e-3, z_mm * 1e-3
     raw = (x.copy(), z.copy())
     ok = np.isfinite(z)
@@ -692,18 +717,18 @@ def read_road(path: str | Path, **kw: Any) -> Road:
 
     ``.csv/.tsv/.txt`` -> :func:`read_table` (a ``.txt`` holding ``*****DATA*****`` is
     read as CAPTIF), ``.asc`` -> :func:`read_asc`, ``.dat`` -> :func:`read_captif`,
-    ``.npz``/``.h5``/``.hdf5`` -> the package's own format. Keyword arguments go to the
-    reader.
+    ``.npz``/``.h5``/``.hdf5`` -> the package's own format. Text files may be compressed
+    (``.gz``, ``.xz``, ``.bz2``). Keyword arguments go to the reader.
     """
     path = Path(path)
     if not path.is_file():
         raise RoadError(f"road file not found: {path}")
-    suf = path.suffix.lower()
+    suf = file_kind(path)
     try:
         if suf == ".dat":
             return read_captif(path, **kw)
         if suf in (".csv", ".tsv", ".txt"):
-            with open(path, encoding="utf-8", errors="replace") as fh:
+            with _open_text(path) as fh:
                 head = fh.read(4096)
             if "*****DATA*****" in head:
                 return read_captif(path, **kw)
@@ -714,7 +739,7 @@ def read_road(path: str | Path, **kw: Any) -> Road:
             return _read_npz(path, path.stem)
         if suf in (".h5", ".hdf5"):
             return _read_h5(path, path.stem)
-    except (OSError, KeyError, UnicodeError) as exc:
+    except (OSError, KeyError, UnicodeError, EOFError) as exc:
         raise RoadError(f"cannot read road file {path}: {exc}") from None
     raise RoadError(
         f"unknown road file type {suf!r} ({path}); use .csv/.tsv/.txt (x,z or x,y,z in mm), "
