@@ -165,3 +165,19 @@ def test_default_road_resolves_to_textured_curated_surface():
     assert r.periodic and not r.is_analytic
     r.check_covers(0.0, 11.2)
     assert 0.3e-3 < np.std(r.z) < 3e-3
+
+
+def test_synthetic_specs():
+    r = road_from_spec("iso8608:class=E,length=40m,seed=3,dx=20mm")
+    assert r.periodic and r.spacing == pytest.approx(0.02) and r.length == pytest.approx(40.0)
+    assert r.meta["iso8608_class"] == "E"
+    t = road_from_spec("texture:preset=dac-0-11,length=1m,seed=2,mpd=0.8mm")
+    from contactsim.roads import road_mpd
+
+    assert t.periodic and t.length == pytest.approx(1.0)
+    assert_allclose(road_mpd(t).mpd, 0.8e-3, rtol=5e-3, err_msg="spec mpd= calibrates")
+    m = road_from_spec("texture:preset=sma-0-8,length=0.2m,width=20mm,dy=2mm,lc=4mm")
+    assert m.is_2d and m.z.shape == (11, 400)
+    with pytest.warns(RoadWarning, match="mirrored"):
+        e = Road(m.z[:, :50], m.spacing, y=m.y).extended(0.1, "mirror")
+    assert e.z.shape == (11, 201) and e.is_2d

@@ -478,7 +478,7 @@ def read_captif_raw(path: str | Path) -> tuple[dict, np.ndarray, np.ndarray]:
             meta[parts[0]] = parts[1]
     lines = body.splitlines()
     rows = []
-    for k, line in enumerate(lines):
+    for line in lines:
         parts = line.replace(",", "\t").split()
         if len(parts) < 3:
             continue
@@ -488,7 +488,6 @@ def read_captif_raw(path: str | Path) -> tuple[dict, np.ndarray, np.ndarray]:
             if rows:
                 raise RoadError(f"{path}: unreadable data row {line.strip()[:60]!r}") from None
             continue  # the column header line
-        del k
     if len(rows) < 10:
         raise RoadError(f"{path}: only {len(rows)} data rows")
     data = np.asarray(rows)

@@ -135,7 +135,6 @@ def road_from_spec(spec: str | Road) -> Road:
         raise RoadError(f"empty road spec. {SPEC_HELP}")
     kind, _, body = text.partition(":")
     kind_l = kind.lower()
-    # Windows drive letters and files with ':' are paths, not specs
     if kind_l == "flat" and not body:
         return flat()
     if kind_l in ("sine", "sin", "sinusoid"):
