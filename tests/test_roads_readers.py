@@ -144,16 +144,17 @@ def test_captif_files_quirks_handled(station):
 
 def test_captif_mpd_matches_captif_slp_reference():
     """captif-slp's test suite (process_files: alpha 6, plates detected, 0.5 mm, spot) pins
-    MPD and stdev of these three files; our independent implementation agrees within 0.1 %
-    (their order is the folder listing, so compare sorted)."""
+    MPD and stdev of these three files; our independent implementation agrees within
+    1e-4 (binning of samples that fall on bin edges differs; their order is the folder
+    listing, so compare sorted)."""
     ref_mpd = sorted([3.420159709285714, 3.0331992396875003, 3.2777511138235296])
     ref_sd = [0.44966725032778604, 0.8103657268479817, 0.8530880184893223]
     res = sorted(
         (road_mpd(read_captif(CAPTIF / s), spike_alpha=6.0) for s in STATIONS),
         key=lambda r: r.mpd,
     )
-    assert_allclose([r.mpd * 1e3 for r in res], ref_mpd, rtol=1e-3, err_msg="MPD vs captif-slp")
-    assert_allclose(sorted(r.stdev * 1e3 for r in res), sorted(ref_sd), rtol=1e-2, err_msg="stdev")
+    assert_allclose([r.mpd * 1e3 for r in res], ref_mpd, rtol=1e-4, err_msg="MPD vs captif-slp")
+    assert_allclose(sorted(r.stdev * 1e3 for r in res), sorted(ref_sd), rtol=1e-3, err_msg="stdev")
     assert all(r.is_valid for r in res)
 
 

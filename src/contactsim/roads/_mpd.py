@@ -292,7 +292,9 @@ def mpd(
 
 
 def road_mpd(road: Road, *, lines: int = 5, **kw: Any) -> MPDResult:
-    """MPD of a sampled :class:`Road` (m). Uses ``road.raw`` (drop-outs kept) when present.
+    """MPD of a sampled :class:`Road` (m). Uses ``road.raw`` (drop-outs kept) when present
+    (segments counted from its ``x = 0``, e.g. the CAPTIF plate edge), else the samples with
+    segments counted from the first one.
 
     A 2D map is evaluated on ``lines`` evenly spaced lateral lines; the result holds all
     their segments (MPD = mean over all valid segments). Keywords go to :func:`mpd`.
@@ -302,9 +304,9 @@ def road_mpd(road: Road, *, lines: int = 5, **kw: Any) -> MPDResult:
             f"road {road.name!r} is analytic: sample it first, e.g. "
             f"mpd(x, road.height(x)) on x = 0 .. 1 m every 0.5 mm"
         )
-    if road.raw is not None:
+    if road.raw is not None:  # as measured; its x already starts at the profile's origin
         x, z = road.raw
-        return mpd(x - x[0], z, **kw)
+        return mpd(x, z, **kw)
     x = road.x - road.x0
     if not road.is_2d:
         return mpd(x, road.z, **kw)
