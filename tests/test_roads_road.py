@@ -66,6 +66,7 @@ def test_profile_linear_interpolation_and_coverage():
     assert_allclose(r.height(r.x), z, atol=1e-15, err_msg="samples are reproduced")
     # y is ignored by a profile (applied across the width)
     assert_allclose(r.height(xi, np.full_like(xi, 0.07)), r.height(xi))
+    assert r.height(0.6, np.zeros((2, 3))).shape == (2, 3), "xi and y broadcast"
     assert r.xi_range == pytest.approx((0.5, 0.699))
     with pytest.raises(RoadError, match=r"covers xi = 0.5 .. 0.699 m.*extended"):
         r.height([0.8])

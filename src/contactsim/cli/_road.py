@@ -124,6 +124,13 @@ def _reader_args(p: argparse.ArgumentParser) -> None:
         help="longest drop-out gap interpolated when reading a file, mm (10)",
     )
     p.add_argument(
+        "--max-height-mm",
+        type=float,
+        default=100.0,
+        help="wrong-unit guard of text files: heights further than this from the median "
+        "are refused, mm (100; raise it for long unevenness profiles)",
+    )
+    p.add_argument(
         "--units",
         choices=("mm", "m", "um"),
         help="units of a .csv/.tsv/.txt/.asc file (default: header hint, else mm)",
@@ -145,8 +152,10 @@ def _load(spec: str, args: argparse.Namespace):
     suf = file_kind(path)
     if suf in (".npz", ".h5", ".hdf5"):
         kw = {}
-    elif suf in (".csv", ".tsv", ".txt", ".asc") and args.units:
-        kw["units"] = args.units
+    elif suf in (".csv", ".tsv", ".txt", ".asc"):
+        kw["max_abs_height"] = args.max_height_mm * 1e-3
+        if args.units:
+            kw["units"] = args.units
     return read_road(path, **kw)
 
 

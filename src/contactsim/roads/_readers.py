@@ -123,14 +123,15 @@ def _check_units(z: np.ndarray, name: str, max_abs_height: float | None) -> None
         raise RoadError(
             f"road {name!r}: heights reach {dev.max():.4g} m from the median, beyond "
             f"{max_abs_height:.3g} m: this looks like the wrong unit (text files are read "
-            f"in mm: is it in um? pass units='um'), or end plates/outliers left in. For a "
-            f"long unevenness profile raise max_abs_height"
+            f"in mm: is it in um? pass units='um', CLI --units um), or end plates/outliers "
+            f"left in. For a long unevenness profile raise max_abs_height (CLI "
+            f"--max-height-mm)"
         )
     span = finite.max() - finite.min()
     if 0 < span < 1e-6:
         warnings.warn(
             f"road {name!r}: heights span only {span * 1e9:.3g} nm; if the file is in "
-            f"metres, read it with units='m'",
+            f"metres, read it with units='m' (CLI --units m)",
             RoadWarning,
             stacklevel=3,
         )
@@ -723,14 +724,15 @@ def read_road(path: str | Path, **kw: Any) -> Road:
     if not path.is_file():
         raise RoadError(f"road file not found: {path}")
     suf = file_kind(path)
+    captif_kw = {k: v for k, v in kw.items() if k in ("spacing", "spike_alpha", "max_gap", "name")}
     try:
         if suf == ".dat":
-            return read_captif(path, **kw)
+            return read_captif(path, **captif_kw)
         if suf in (".csv", ".tsv", ".txt"):
             with _open_text(path) as fh:
                 head = fh.read(4096)
             if "*****DATA*****" in head:
-                return read_captif(path, **kw)
+                return read_captif(path, **captif_kw)
             return read_table(path, **kw)
         if suf == ".asc":
             return read_asc(path, **kw)

@@ -235,6 +235,8 @@ class Road:
                 )
             yy = _as_float_array("y", y)
             xi, yy = np.broadcast_arrays(xi, yy)
+        elif y is not None:  # a profile ignores y but keeps the broadcast shape
+            xi = np.broadcast_arrays(xi, _as_float_array("y", y))[0]
         if not np.all(np.isfinite(xi)):
             raise RoadError("xi contains NaN/Inf; road coordinates must be finite (m)")
         shape = xi.shape
