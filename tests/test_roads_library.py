@@ -65,7 +65,11 @@ def test_curated_surface(name):
 
 
 def test_readme_lists_every_surface_and_spectrum():
+    from contactsim.roads._library import readme_tables
+
     text = (ROADS / "README.md").read_text()
+    for key, table in readme_tables(ROADS).items():
+        assert table in text, f"README {key} table is stale: rerun road make --library"
     assert set(_readme_table()) == set(CURATED)
     for name in CURATED:
         info = json.loads((ROADS / f"{name}.json").read_text())
@@ -82,3 +86,11 @@ def test_map_is_a_tread_wide_2d_field():
     assert r.is_2d and r.y_range[1] - r.y_range[0] >= 0.15
     h = r.height(np.full(5, 1.234), np.linspace(-0.07, 0.07, 5))
     assert np.ptp(h) > 0, "heights vary across the width"
+
+
+@pytest.mark.parametrize("spec", ["sma-0-11-map", "sine:amp=0.5mm,wl=10mm"])
+def test_plot_of_map_and_analytic_road(tmp_path, spec):
+    from contactsim.roads._plot import plot_road
+
+    out = plot_road(road_from_spec(spec), tmp_path / "r.png")
+    assert out.stat().st_size > 10_000

@@ -182,3 +182,24 @@ def test_synthetic_specs():
     with pytest.warns(RoadWarning, match="mirrored"):
         e = Road(m.z[:, :50], m.spacing, y=m.y).extended(0.1, "mirror")
     assert e.z.shape == (11, 201) and e.is_2d
+
+
+def test_resampled_linear_and_average():
+    x = 1e-3 * np.arange(201)
+    z = 1e-3 * np.sin(2 * np.pi * x / 0.05)
+    r = Road(z, 1e-3)
+    fine = r.resampled(0.25e-3)
+    assert_allclose(fine.z, np.interp(fine.x, x, z), atol=1e-15)
+    assert fine.length == pytest.approx(r.length)
+    coarse = r.resampled(2e-3, method="average")
+    assert_allclose(coarse.z[1], z[1:3].mean(), atol=1e-15, err_msg="bins ((k-1) dx, k dx]")
+    with pytest.raises(RoadError, match="coarser"):
+        r.resampled(0.5e-3, method="average")
+    p = Road(z[:-1], 1e-3, periodic=True)
+    q = p.resampled(0.3e-3)  # 200 mm period kept exact
+    assert q.periodic and q.length == pytest.approx(p.length, abs=1e-15)
+    xi = np.linspace(-0.5, 0.5, 301)
+    assert_allclose(q.height(xi), 1e-3 * np.sin(2 * np.pi * xi / 0.05), atol=2e-5)
+    m = Road(np.vstack([z, -z]), 1e-3, y=[0.0, 0.01]).resampled(0.5e-3)
+    assert m.is_2d and m.z.shape == (2, 401)
+    assert_allclose(m.z[1], -m.z[0], atol=1e-15)

@@ -24,6 +24,8 @@ __all__ = [
     "illustrative_levels",
     "build_captif_chipseal",
     "build_library",
+    "readme_tables",
+    "update_readme",
     "BAND_K",
 ]
 
@@ -200,7 +202,79 @@ def build_library(
             info["spectrum_source"] = p["source"]
         (out / f"{name}.json").write_text(json.dumps(info, indent=1, default=_json))
         rows.append(info)
+    update_readme(out)
     return rows
+
+
+_TABLE_BANDS_MM = (80.0, 40.0, 20.0, 10.0, 5.0, 2.5)
+
+
+def readme_tables(folder: str | Path) -> dict[str, str]:
+    """Markdown tables of the curated surfaces from their ``<name>.json`` summaries:
+    ``{"surfaces": ..., "spectra": ...}``."""
+    folder = Path(folder)
+    surf = [
+        "| name | kind | source | MPD (mm), alpha 3 | valid segments | MPD (mm), alpha 6 "
+        "| length (m) | spacing (mm) | file |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    spec = [
+        "| name | " + " | ".join(f"{b:g} mm" for b in _TABLE_BANDS_MM) + " | rms (mm) |",
+        "|---|" + "---|" * (len(_TABLE_BANDS_MM) + 1),
+    ]
+    for name, c in CURATED.items():
+        f = folder / f"{name}.json"
+        if not f.is_file():
+            continue
+        info = json.loads(f.read_text())
+        if c["kind"] == "measured":
+            src = "CAPTIF SLP, stations 0, 1, 10 (captif-slp test data, MIT)"
+        else:
+            p = TEXTURE_PRESETS[c["preset"]]
+            peak = p["source"].split("peak at ")[1].split(",")[0]
+            src = (
+                f"illustrative spectrum (peak {peak}), skewness {p['skewness']:+g}, "
+                f"seed {c['seed']}"
+            )
+        if info["is_2d"]:
+            y0, y1 = info["y_range_m"]
+            kind = f"{c['kind']}, 2D map {1e3 * (y1 - y0):.0f} mm wide"
+        else:
+            kind = f"{c['kind']}, 1D profile"
+        per = " (periodic)" if info["periodic"] else ""
+        surf.append(
+            f"| `{name}` | {kind} | {src} | {info['mpd_mm']:.3f} | "
+            f"{info['n_valid_segments']}/{info['n_segments']} | {info['mpd_alpha6_mm']:.3f} | "
+            f"{info['length_m']:.3f}{per} | {info['spacing_mm']:g} | `{info['file']}` "
+            f"({info['file_bytes'] / 1024:.0f} kB) |"
+        )
+        bands = np.asarray(info["texture_bands_mm"])
+        lv = info["texture_level_db"]
+        vals = [lv[int(np.argmin(np.abs(bands / b - 1)))] for b in _TABLE_BANDS_MM]
+        spec.append(
+            f"| `{name}` | " + " | ".join(f"{v:.1f}" for v in vals) + f" | {info['rms_mm']:.3f} |"
+        )
+    return {"surfaces": "\n".join(surf), "spectra": "\n".join(spec)}
+
+
+def update_readme(folder: str | Path) -> bool:
+    """Rewrite the tables between ``<!-- begin KEY -->`` and ``<!-- end KEY -->`` in
+    ``folder/README.md`` (KEY: surfaces, spectra). Returns False if there is no README."""
+    import re
+
+    path = Path(folder) / "README.md"
+    if not path.is_file():
+        return False
+    text = path.read_text()
+    for key, table in readme_tables(folder).items():
+        text = re.sub(
+            rf"(<!-- begin {key} -->\n).*?(\n<!-- end {key} -->)",
+            lambda m, t=table: m.group(1) + t + m.group(2),
+            text,
+            flags=re.S,
+        )
+    path.write_text(text)
+    return True
 
 
 def _json(v: Any) -> Any:

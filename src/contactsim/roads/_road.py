@@ -361,6 +361,58 @@ class Road:
             meta={**self.meta, "extended": note},
         )
 
+    def resampled(self, spacing: float, method: str = "linear") -> Road:
+        """The road on a new longitudinal spacing (m).
+
+        Parameters
+        ----------
+        spacing : float
+            New sample spacing, m. A periodic road keeps an exact period: the spacing is
+            adjusted to ``length / round(length / spacing)`` (said in the provenance).
+        method : {"linear", "average"}
+            ``"linear"``: interpolate (as :meth:`height` does). ``"average"``: mean of the
+            old samples in each new bin ``((k-1) dx, k dx]`` (ISO 13473-1 style, for
+            coarsening).
+        """
+        spacing = float(spacing)
+        if not (math.isfinite(spacing) and spacing > 0):
+            raise RoadError(f"spacing must be a finite positive length in m, got {spacing}")
+        if method not in ("linear", "average"):
+            raise RoadError(f"method must be 'linear' or 'average', got {method!r}")
+        if self.periodic:
+            n = max(2, int(round(self.length / spacing)))
+            spacing = self.length / n
+        else:
+            n = int(math.floor(self.length / spacing * (1 + 1e-12))) + 1
+        xn = self.x0 + spacing * np.arange(n)
+        rows = self.z if self.is_2d else self.z[None, :]
+        if method == "linear":
+            if self.periodic:
+                i0, i1, w = self._index(xn)
+                out = (1.0 - w) * rows[:, i0] + w * rows[:, i1]
+            else:
+                out = np.stack([np.interp(xn, self.x, r) for r in rows])
+        else:
+            k = np.ceil((self.x - self.x0) / spacing - 1e-9).astype(np.int64)
+            k = np.clip(k, 0, n - 1)
+            cnt = np.bincount(k, minlength=n)
+            if np.any(cnt == 0):
+                raise RoadError(
+                    f"method='average' needs a spacing coarser than the data's "
+                    f"{self.spacing * 1e3:.4g} mm; use method='linear' to refine"
+                )
+            out = np.stack([np.bincount(k, weights=r, minlength=n) / cnt for r in rows])
+        return Road(
+            out if self.is_2d else out[0],
+            spacing,
+            x0=self.x0,
+            y=self.y,
+            name=self.name,
+            provenance=f"{self.provenance}; resampled ({method}) to {spacing * 1e3:.6g} mm",
+            periodic=self.periodic,
+            meta=self.meta,
+        )
+
     # ----------------------------------------------------------------- info / io
     def info(self) -> dict:
         """Summary of the road: geometry and, for sampled roads, the package's analysis.

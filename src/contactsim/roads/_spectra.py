@@ -196,15 +196,22 @@ def texture_spectrum(
     return TextureSpectrum(k=kk, wavelength=1.0 / third_octave_centres(kk), a_rms=a[order])
 
 
-def road_texture_spectrum(road: Road, **kw: Any) -> TextureSpectrum:
-    """Texture spectrum of a sampled road (a 2D map: mean square over its rows)."""
+def road_texture_spectrum(road: Road, *, lines: int = 16, **kw: Any) -> TextureSpectrum:
+    """Texture spectrum of a sampled road; a periodic profile uses its exact periodogram.
+
+    A 2D map: mean square over ``lines`` evenly spaced rows (all rows if fewer). Keywords
+    go to :func:`texture_spectrum`.
+    """
     if road.is_analytic:
         raise RoadError(f"road {road.name!r} is analytic: sample it before a spectrum")
     if not road.is_2d:
         if road.periodic and "window" not in kw:
             kw = {"window": "boxcar", "nperseg": road.nx, **kw}
         return texture_spectrum(road.z, road.spacing, **kw)
-    specs = [texture_spectrum(row, road.spacing, **kw) for row in road.z]
+    if road.periodic and "window" not in kw:
+        kw = {"window": "boxcar", "nperseg": road.nx, **kw}
+    rows = np.unique(np.linspace(0, road.z.shape[0] - 1, max(1, lines)).round().astype(int))
+    specs = [texture_spectrum(road.z[j], road.spacing, **kw) for j in rows]
     ms = np.mean([s.a_rms**2 for s in specs], axis=0)
     return TextureSpectrum(k=specs[0].k, wavelength=specs[0].wavelength, a_rms=np.sqrt(ms))
 
