@@ -124,3 +124,41 @@ def test_skewness_and_mpd_calibration():
     assert "amplitude" in r.provenance and r.periodic
     raw = road_from_texture_spectrum(k, lv, length=3.0, seed=4)
     assert abs(road_mpd(raw).mpd / 1.2e-3 - 1) > 0.01, "calibration did something"
+
+
+def test_bad_inputs_of_synthesis_and_io(tmp_path):
+    from contactsim.roads import (
+        calibrate_mpd,
+        flat,
+        iso8608_psd,
+        read_spectrum,
+        save_road,
+    )
+
+    k, lv = illustrative_levels(10e-3)
+    cases = [
+        (lambda: band_psd(k, lv[:-1]), "same length"),
+        (lambda: band_psd([20, 20], [40, 41]), "distinct"),
+        (lambda: synthesize_profile(band_psd(k, lv), 1e-3, DX), "only 2 samples"),
+        (lambda: synthesize_profile(lambda n: -np.ones_like(n), 1.0, DX), "non-negative"),
+        (lambda: iso8608_psd("C", 1.0, 0.5), "n_min < n_max"),
+        (lambda: impose_skewness(np.ones(10) + np.arange(10), 5.0), "within -2 .. 2"),
+        (lambda: calibrate_mpd(Road(np.zeros(4000), DX), -1.0), "positive"),
+        (lambda: save_road(flat(), tmp_path / "f.npz"), "no samples to save"),
+        (lambda: save_road(Road([0.0, 1e-3], DX), tmp_path / "f.xls"), "cannot save"),
+        (lambda: read_spectrum(tmp_path / "none.csv"), "not found"),
+        (lambda: Road(np.zeros(10), DX).check_covers(1.0, 0.0), "bad interval"),
+        (lambda: Road(np.zeros(10), DX).extended(-1.0), "positive length"),
+        (lambda: texture_spectrum(np.zeros(12), DX), "too short"),
+        (lambda: iso8608_class(float("nan")), "finite non-negative"),
+    ]
+    for fn, msg in cases:
+        with pytest.raises(RoadError, match=msg):
+            fn()
+    f = tmp_path / "s.csv"
+    f.write_text("wavelength_mm,level_db\n10,40,3\n")
+    with pytest.raises(RoadError, match="expected wavelength_mm, level_db"):
+        read_spectrum(f)
+    f.write_text("# only a comment\n")
+    with pytest.raises(RoadError, match="no rows"):
+        read_spectrum(f)
