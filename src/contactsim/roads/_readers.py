@@ -194,12 +194,9 @@ def road_from_samples(
     dup = np.diff(x) == 0
     if dup.any():
         ux, inv = np.unique(x, return_inverse=True)
-        zz = np.zeros((*z.shape[:-1], ux.size))
-        cnt = np.zeros(ux.size)
-        np.add.at(cnt, inv, 1)
-        zt = np.moveaxis(z, -1, 0)
+        cnt = np.bincount(inv).astype(float)
         acc = np.zeros((ux.size, *z.shape[:-1]))
-        np.add.at(acc, inv, zt)
+        np.add.at(acc, inv, np.moveaxis(z, -1, 0))  # NaN (a drop-out) in a pair stays NaN
         zz = np.moveaxis(acc / cnt.reshape((-1,) + (1,) * (z.ndim - 1)), 0, -1)
         warnings.warn(
             f"road {name!r}: {int(dup.sum())} duplicated distance(s); heights averaged",
