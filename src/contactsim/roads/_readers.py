@@ -21,6 +21,7 @@ from ._road import Road, RoadError, RoadWarning
 __all__ = [
     "read_road",
     "save_road",
+    "file_kind",
     "read_table",
     "read_asc",
     "read_captif",
@@ -51,6 +52,29 @@ def _unit_factor(units: str) -> float:
         return _UNIT[units]
     except KeyError:
         raise RoadError(f"units must be one of 'mm', 'm', 'um', got {units!r}") from None
+
+
+_COMPRESSED = {".gz": "gzip", ".xz": "lzma", ".bz2": "bz2"}
+
+
+def file_kind(path: str | Path) -> str:
+    """The data suffix of a road file, ignoring a compression suffix (``a.dat.xz`` ->
+    ``.dat``)."""
+    sufs = [s.lower() for s in Path(path).suffixes]
+    if sufs and sufs[-1] in _COMPRESSED:
+        sufs = sufs[:-1]
+    return sufs[-1] if sufs else ""
+
+
+def _open_text(path: Path, encoding: str = "utf-8"):
+    """Open a text file, transparently decompressing ``.gz``, ``.xz`` and ``.bz2``."""
+    import importlib
+
+    comp = path.suffix.lower()
+    if comp in _COMPRESSED:
+        mod = importlib.import_module(_COMPRESSED[comp])
+        return mod.open(path, "rt", encoding=encoding, errors="replace")
+    return open(path, encoding=encoding, errors="replace")
 
 
 # --------------------------------------------------------------------------- cleaning
@@ -99,14 +123,15 @@ def _check_units(z: np.ndarray, name: str, max_abs_height: float | None) -> None
         raise RoadError(
             f"road {name!r}: heights reach {dev.max():.4g} m from the median, beyond "
             f"{max_abs_height:.3g} m: this looks like the wrong unit (text files are read "
-            f"in mm: is it in um? pass units='um'), or end plates/outliers left in. For a "
-            f"long unevenness profile raise max_abs_height"
+            f"in mm: is it in um? pass units='um', CLI --units um), or end plates/outliers "
+            f"left in. For a long unevenness profile raise max_abs_height (CLI "
+            f"--max-height-mm)"
         )
     span = finite.max() - finite.min()
     if 0 < span < 1e-6:
         warnings.warn(
             f"road {name!r}: heights span only {span * 1e9:.3g} nm; if the file is in "
-            f"metres, read it with units='m'",
+            f"metres, read it with units='m' (CLI --units m)",
             RoadWarning,
             stacklevel=3,
         )
@@ -138,7 +163,7 @@ def road_from_samples(
         Lateral positions of the rows of a 2D ``z``, m.
     spacing : float, optional
         Resample onto this uniform spacing, m. Default: keep the samples if uniform,
-        else resample at the median spacing (with a :class:`RoadWarning` if the spacing
+        else resample at the mean spacing (with a :class:`RoadWarning` if the spacing
         varies by more than 5 %; within that it is rounding of the printed distances).
     max_gap : float
         Longest drop-out run interpolated, m; longer ones raise :class:`RoadError`.
@@ -169,12 +194,9 @@ def road_from_samples(
     dup = np.diff(x) == 0
     if dup.any():
         ux, inv = np.unique(x, return_inverse=True)
-        zz = np.zeros((*z.shape[:-1], ux.size))
-        cnt = np.zeros(ux.size)
-        np.add.at(cnt, inv, 1)
-        zt = np.moveaxis(z, -1, 0)
+        cnt = np.bincount(inv).astype(float)
         acc = np.zeros((ux.size, *z.shape[:-1]))
-        np.add.at(acc, inv, zt)
+        np.add.at(acc, inv, np.moveaxis(z, -1, 0))  # NaN (a drop-out) in a pair stays NaN
         zz = np.moveaxis(acc / cnt.reshape((-1,) + (1,) * (z.ndim - 1)), 0, -1)
         warnings.warn(
             f"road {name!r}: {int(dup.sum())} duplicated distance(s); heights averaged",
@@ -208,7 +230,8 @@ def road_from_samples(
             z, step, x0=float(x[0]), y=y, name=name, provenance=_prov(provenance, note),
             periodic=periodic, raw=raw, meta=meta,
         )  # fmt: skip
-    step = med if spacing is None else float(spacing)
+    mean_dx = float((x[-1] - x[0]) / (x.size - 1))
+    step = mean_dx if spacing is None else float(spacing)
     if not (math.isfinite(step) and step > 0):
         raise RoadError(f"spacing must be a positive length in m, got {spacing}")
     n = int(math.floor((x[-1] - x[0]) / step * (1 + 1e-12))) + 1
@@ -281,7 +304,7 @@ def read_table(
     header: list[str] | None = None
     rows: list[list[float]] = []
     periodic = False
-    with open(path, encoding="utf-8-sig", errors="replace") as fh:
+    with _open_text(path, "utf-8-sig") as fh:
         for lineno, line in enumerate(fh, 1):
             if line.strip().lower() == "# periodic":
                 periodic = True
@@ -384,7 +407,7 @@ def read_asc(
     name = name or path.stem
     f = _unit_factor(units)
     head: dict[str, float] = {}
-    with open(path, encoding="utf-8", errors="replace") as fh:
+    with _open_text(path) as fh:
         lines = fh.read().splitlines()
     i = 0
     while i < len(lines):
@@ -439,7 +462,7 @@ def read_captif_raw(path: str | Path) -> tuple[dict, np.ndarray, np.ndarray]:
     """
     path = Path(path)
     meta: dict[str, str] = {}
-    with open(path, encoding="utf-8", errors="replace") as fh:
+    with _open_text(path) as fh:
         text = fh.read()
     head, sep, body = text.partition("*****DATA*****")
     if not sep:
@@ -453,7 +476,7 @@ def read_captif_raw(path: str | Path) -> tuple[dict, np.ndarray, np.ndarray]:
             meta[parts[0]] = parts[1]
     lines = body.splitlines()
     rows = []
-    for k, line in enumerate(lines):
+    for line in lines:
         parts = line.replace(",", "\t").split()
         if len(parts) < 3:
             continue
@@ -463,7 +486,6 @@ def read_captif_raw(path: str | Path) -> tuple[dict, np.ndarray, np.ndarray]:
             if rows:
                 raise RoadError(f"{path}: unreadable data row {line.strip()[:60]!r}") from None
             continue  # the column header line
-        del k
     if len(rows) < 10:
         raise RoadError(f"{path}: only {len(rows)} data rows")
     data = np.asarray(rows)
@@ -547,6 +569,7 @@ def read_captif(
     name = name or path.stem
     meta, x_mm, z_mm = read_captif_raw(path)
     x_mm, z_mm, pinfo = captif_trim(x_mm, z_mm)
+    name = name.removesuffix(".dat")
     x, z = x_mm * 1e-3, z_mm * 1e-3
     raw = (x.copy(), z.copy())
     ok = np.isfinite(z)
@@ -691,21 +714,22 @@ def read_road(path: str | Path, **kw: Any) -> Road:
 
     ``.csv/.tsv/.txt`` -> :func:`read_table` (a ``.txt`` holding ``*****DATA*****`` is
     read as CAPTIF), ``.asc`` -> :func:`read_asc`, ``.dat`` -> :func:`read_captif`,
-    ``.npz``/``.h5``/``.hdf5`` -> the package's own format. Keyword arguments go to the
-    reader.
+    ``.npz``/``.h5``/``.hdf5`` -> the package's own format. Text files may be compressed
+    (``.gz``, ``.xz``, ``.bz2``). Keyword arguments go to the reader.
     """
     path = Path(path)
     if not path.is_file():
         raise RoadError(f"road file not found: {path}")
-    suf = path.suffix.lower()
+    suf = file_kind(path)
+    captif_kw = {k: v for k, v in kw.items() if k in ("spacing", "spike_alpha", "max_gap", "name")}
     try:
         if suf == ".dat":
-            return read_captif(path, **kw)
+            return read_captif(path, **captif_kw)
         if suf in (".csv", ".tsv", ".txt"):
-            with open(path, encoding="utf-8", errors="replace") as fh:
+            with _open_text(path) as fh:
                 head = fh.read(4096)
             if "*****DATA*****" in head:
-                return read_captif(path, **kw)
+                return read_captif(path, **captif_kw)
             return read_table(path, **kw)
         if suf == ".asc":
             return read_asc(path, **kw)
@@ -713,7 +737,7 @@ def read_road(path: str | Path, **kw: Any) -> Road:
             return _read_npz(path, path.stem)
         if suf in (".h5", ".hdf5"):
             return _read_h5(path, path.stem)
-    except (OSError, KeyError, UnicodeError) as exc:
+    except (OSError, KeyError, UnicodeError, EOFError) as exc:
         raise RoadError(f"cannot read road file {path}: {exc}") from None
     raise RoadError(
         f"unknown road file type {suf!r} ({path}); use .csv/.tsv/.txt (x,z or x,y,z in mm), "
