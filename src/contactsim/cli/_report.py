@@ -37,7 +37,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--road",
-        default="sma-0-11",
+        default="texture:preset=sma-0-11,length=4m,seed=1",
         help="road spec of the contact runs (heights in mm in specs)",
     )
     p.add_argument(

@@ -156,23 +156,32 @@ def _first_peak_time(t: np.ndarray, g: np.ndarray, frac: float = 0.5) -> float:
     return float(t[k - 1] + (frac * a.max() - a0) / (a1 - a0) * (t[k] - t[k - 1]))
 
 
-def _mean_period(t: np.ndarray, g: np.ndarray, t_start: float = 1e-3) -> float:
-    """Mean oscillation period from zero crossings after ``t_start``, s (NaN if < 3)."""
-    m = t >= t_start
-    tt, gg = t[m], g[m]
-    s = np.signbit(gg)
-    k = np.flatnonzero(s[1:] != s[:-1])
-    if k.size < 3:
+def _mean_period(t: np.ndarray, g: np.ndarray) -> float:
+    """Period of the response as twice its first zero crossing, s (NaN if none).
+
+    The crossing is the first sign change against the sign of the initial response (the
+    first sample with |g| above 1 % of max |g|), linearly interpolated; for
+    exp(-a t) sin(w t) it is pi / w, so the estimate is exactly 2 pi / w.
+    """
+    g = np.asarray(g, float)
+    a = np.abs(g)
+    if a.max() <= 0:
         return float("nan")
-    tz = tt[k] - gg[k] * (tt[k + 1] - tt[k]) / (gg[k + 1] - gg[k])
-    return float(2.0 * (tz[-1] - tz[0]) / (tz.size - 1))
+    k0 = int(np.argmax(a > 0.01 * a.max()))
+    s0 = np.sign(g[k0])
+    after = np.flatnonzero(np.sign(g[k0:]) == -s0)
+    if after.size == 0:
+        return float("nan")
+    k = k0 + int(after[0])
+    tz = t[k - 1] - g[k - 1] * (t[k] - t[k - 1]) / (g[k] - g[k - 1])
+    return float(2.0 * tz)
 
 
 def green_metrics(t: np.ndarray, g: dict[str, np.ndarray]) -> dict[str, float]:
     """Numbers of one tyre at one speed from its Green's functions (m/(N s)).
 
     Keys: ``peak_<gjl>`` max |g| over the window; ``init_peak_<gjl>`` max |g| in the first
-    1.5 ms; ``period_<gjj>`` mean period after 1 ms (s); ``arrival_<g31|g41>`` time at which
+    1.5 ms; ``period_<gjj>`` twice the first zero crossing (s); ``arrival_<g31|g41>`` time at which
     |g| first reaches half its maximum (s); ``asym_33_44`` = max|g33 - g44| / max|g33|.
     """
     out: dict[str, float] = {}
@@ -449,8 +458,8 @@ def _assess(m: dict[str, Any]) -> list[Verdict]:
                 "Fig. 7: at 100 km/h the leading edge (node 3) has a lower amplitude and a longer "
                 "period than the trailing edge (node 4)",
                 bool(p3 < 0.99 * p4 and T3 > 1.01 * T4),
-                f"loaded, 100 km/h: peak |g33| = {p3:.3e}, |g44| = {p4:.3e} m/(N s); mean period "
-                f"g33 {1e3 * T3:.2f} ms, g44 {1e3 * T4:.2f} ms",
+                f"loaded, 100 km/h: peak |g33| = {p3:.3e}, |g44| = {p4:.3e} m/(N s); period "
+                f"g33 {1e3 * T3:.2f} ms, g44 {1e3 * T4:.2f} ms (2 x first zero crossing)",
                 "peak g33 at least 1 % below peak g44 and period g33 at least 1 % longer",
             )
         )
@@ -479,7 +488,8 @@ def _assess(m: dict[str, Any]) -> list[Verdict]:
             T = [g[tyre][v]["period_g11"] for v in (0.0, 60.0, 100.0)]
             ok &= T[2] > 1.01 * T[0]
             ev.append(
-                f"{tyre}: mean period of g11 {1e3 * T[0]:.2f}/{1e3 * T[1]:.2f}/{1e3 * T[2]:.2f} ms"
+                f"{tyre}: period of g11 (2 x first zero crossing) "
+                f"{1e3 * T[0]:.2f}/{1e3 * T[1]:.2f}/{1e3 * T[2]:.2f} ms"
             )
         out.append(
             Verdict(
@@ -588,7 +598,7 @@ class StudyConfig:
     n_fig3: int = 50
     n_fig4: int = 60
     contact_speeds_kmh: tuple = (60.0, 100.0)
-    road: str = "sma-0-11"
+    road: str = "texture:preset=sma-0-11,length=4m,seed=1"
     contact_duration: float = 0.1
     contact_dt: float = 1e-4
     alpha: float = 30.0
