@@ -938,7 +938,28 @@ def _summary_md(cfg, metrics, verdicts, notes, files, timings, seconds, tyres, h
         "static deformation, which would shift it, is beyond the paper and not used here.",
         "",
     ]
-    L += ["## Paper nodes used", ""]
+    L += ["## Tyres", ""]
+    for name, ty in [*tyres.items(), *([("heavier load", heavy)] if heavy is not None else [])]:
+        f = np.asarray(ty.omega) / (2 * np.pi)
+        nc = len(
+            getattr(ty, "contact_nodes", None)
+            if getattr(ty, "contact_nodes", None) is not None
+            else []
+        )
+        builder = ""
+        try:
+            builder = json.loads(getattr(ty, "provenance", "") or "{}").get("builder", "")
+        except (ValueError, AttributeError):
+            builder = ""
+        load = getattr(ty, "load_N", None)
+        rr_ = getattr(ty, "rolling_radius", None) or getattr(ty, "rolling_radius_m", None)
+        L.append(
+            f"- {name}: `{_name(ty)}` ({type(ty).__name__}{', ' + builder if builder else ''}),"
+            f" {f.size} modes {f.min():.1f}-{f.max():.1f} Hz, {nc} contact nodes"
+            + (f", load {load:.0f} N" if load is not None else "")
+            + (f", rolling radius {rr_:.4f} m" if rr_ else "")
+        )
+    L += ["", "## Paper nodes used", ""]
     for name, nodes in metrics.get("nodes", {}).items():
         parts = []
         for k, d in nodes.items():
