@@ -72,7 +72,7 @@ def test_lcp_kernel_equals_numpy_twin(contact_kernels, method):
                 w,
                 act,
                 np.zeros(n, np.int64),
-                np.array([-1]),
+                np.array([-1, 0]),
                 np.zeros((n, n)),
                 1e-13,
                 500,

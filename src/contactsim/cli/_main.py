@@ -12,6 +12,7 @@ __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS = [
+    "simulate",
     "eigen",
     "green",
     "campbell",

@@ -8,7 +8,8 @@ Shared conventions of the engine kernels (CONVENTIONS section 5), for output row
 ``n0 <= n < n1`` (row 0 is the static start and is not computed here):
 
 - ``ubar``: displacement (m, +z up) at step n from everything but the unknown force of step
-  n; then ``u_n = ubar + C_s df_n``.
+  n; then ``u_n = ubar + C_s df_n``, evaluated as ``gap - b + h - C_tread df`` when the tread
+  compliance is diagonal (``ct_diag``, ``ctd`` its diagonal).
 - ``gap = b + ubar - h_n + C (f - f0)`` with ``b = z_static - road_z``, ``C = C_s + C_tread``;
   the LCP is ``gap = q + C f >= 0, f >= 0, f gap = 0`` with ``q = b + ubar - h_n - C f0``.
 - ``method``: 0 principal pivoting (block, Judice-Pires safeguard), 1 projected Gauss-Seidel.
@@ -42,12 +43,142 @@ def _natural_residual(C, f, w):
 
 
 @njit(**NJIT_FLAGS)
+def _cache_full(C, act, cidx, cn, cinv):
+    """Cache the inverse of the principal submatrix of the active set ``act``."""
+    n = act.size
+    na = 0
+    for i in range(n):
+        if act[i]:
+            cidx[na] = i
+            na += 1
+    if na > 0:
+        sub = np.empty((na, na))
+        for a in range(na):
+            for c in range(na):
+                sub[a, c] = C[cidx[a], cidx[c]]
+        cinv[:na, :na] = np.linalg.inv(sub)
+    cn[0] = na
+    cn[1] = 0
+
+
+@njit(**NJIT_FLAGS)
+def _cache_remove(cidx, cn, cinv, p):
+    """Drop cache position p: swap it last, then the Schur-complement downdate, O(k^2)."""
+    k = cn[0]
+    last = k - 1
+    if p != last:
+        for a in range(k):
+            t = cinv[a, p]
+            cinv[a, p] = cinv[a, last]
+            cinv[a, last] = t
+        for c in range(k):
+            t = cinv[p, c]
+            cinv[p, c] = cinv[last, c]
+            cinv[last, c] = t
+        t2 = cidx[p]
+        cidx[p] = cidx[last]
+        cidx[last] = t2
+    piv = cinv[last, last]
+    for a in range(last):
+        fa = cinv[a, last] / piv
+        for c in range(last):
+            cinv[a, c] -= fa * cinv[last, c]
+    cn[0] = last
+    cn[1] += 1
+
+
+@njit(**NJIT_FLAGS)
+def _cache_add(C, cidx, cn, cinv, j):
+    """Append index j: bordered inverse, O(k^2). Returns False if the pivot is unsafe."""
+    k = cn[0]
+    x = np.zeros(k)
+    y = np.zeros(k)
+    for a in range(k):
+        acc = 0.0
+        for c in range(k):
+            acc += cinv[a, c] * C[cidx[c], j]
+        x[a] = acc
+    for c in range(k):
+        acc = 0.0
+        for a in range(k):
+            acc += C[j, cidx[a]] * cinv[a, c]
+        y[c] = acc
+    schur = C[j, j]
+    for a in range(k):
+        schur -= C[j, cidx[a]] * x[a]
+    if not schur > 1e-12 * abs(C[j, j]):
+        return False
+    for a in range(k):
+        xa = x[a] / schur
+        for c in range(k):
+            cinv[a, c] += xa * y[c]
+        cinv[a, k] = -xa
+    for c in range(k):
+        cinv[k, c] = -y[c] / schur
+    cinv[k, k] = 1.0 / schur
+    cidx[k] = j
+    cn[0] = k + 1
+    cn[1] += 1
+    return True
+
+
+#: rank-one updates of the cached inverse before it is refreshed from scratch
+MAX_UPDATES = 64
+
+
+@njit(**NJIT_FLAGS)
+def _cache_sync(C, act, cidx, cn, cinv, pos):
+    """Make the cache hold the inverse for ``act``: rank-one updates when few indices
+    changed, a fresh inverse otherwise."""
+    n = act.size
+    k = cn[0]
+    if k < 0:
+        _cache_full(C, act, cidx, cn, cinv)
+        return
+    for i in range(n):
+        pos[i] = -1
+    for a in range(k):
+        pos[cidx[a]] = a
+    nrem = 0
+    nadd = 0
+    na = 0
+    for i in range(n):
+        if act[i]:
+            na += 1
+            if pos[i] < 0:
+                nadd += 1
+        elif pos[i] >= 0:
+            nrem += 1
+    nchg = nrem + nadd
+    if nchg == 0:
+        return
+    limit = na // 8
+    if limit < 4:
+        limit = 4
+    if nchg > limit or cn[1] + nchg > MAX_UPDATES:
+        _cache_full(C, act, cidx, cn, cinv)
+        return
+    # removals (scan the cache from the end so positions stay valid)
+    a = cn[0] - 1
+    while a >= 0:
+        if not act[cidx[a]]:
+            _cache_remove(cidx, cn, cinv, a)
+        a -= 1
+    for i in range(n):
+        if act[i] and pos[i] < 0:
+            if not _cache_add(C, cidx, cn, cinv, i):
+                _cache_full(C, act, cidx, cn, cinv)
+                return
+
+
+@njit(**NJIT_FLAGS)
 def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     """Block principal pivoting with Murty's single-pivot safeguard (finite for P-matrices).
 
     ``act`` (bool, in/out) is the warm-start active set; ``cidx``/``cn``/``cinv`` cache the
-    inverse of the last principal submatrix used. Returns ``(iterations, residual)``;
-    iterations < 0 when the cap was reached.
+    inverse of the last principal submatrix (``cn = [size, updates]``, size -1: empty),
+    kept current by rank-one updates. Returns ``(iterations, residual)``; iterations < 0
+    when the cap was reached.
     """
     n = q.size
     scale = 0.0
@@ -57,37 +188,22 @@ def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     if scale == 0.0:
         scale = 1.0
     eps = tol * scale
-    idx = np.empty(n, np.int64)
+    pos = np.empty(n, np.int64)
+    qa = np.empty(n)
     best = n + 1
     tries = 3
     for it in range(1, max_iter + 1):
-        na = 0
-        for i in range(n):
-            if act[i]:
-                idx[na] = i
-                na += 1
-        same = cn[0] == na
-        if same:
-            for a in range(na):
-                if cidx[a] != idx[a]:
-                    same = False
-                    break
-        if (not same) and na > 0:
-            sub = np.empty((na, na))
-            for a in range(na):
-                for c in range(na):
-                    sub[a, c] = C[idx[a], idx[c]]
-            cinv[:na, :na] = np.linalg.inv(sub)
-            for a in range(na):
-                cidx[a] = idx[a]
-            cn[0] = na
+        _cache_sync(C, act, cidx, cn, cinv, pos)
+        na = cn[0]
         for i in range(n):
             f[i] = 0.0
+        for c in range(na):
+            qa[c] = q[cidx[c]]  # gather once: the mat-vec below then vectorises
         for a in range(na):
             acc = 0.0
             for c in range(na):
-                acc += cinv[a, c] * q[idx[c]]
-            f[idx[a]] = -acc
+                acc += cinv[a, c] * qa[c]
+            f[cidx[a]] = -acc
         nviol = 0
         last = -1
         for i in range(n):
@@ -95,15 +211,17 @@ def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
                 w[i] = 0.0
                 if f[i] * C[i, i] < -eps:
                     nviol += 1
-                    last = i
+                    if i > last:
+                        last = i
             else:
                 acc = q[i]
                 for a in range(na):
-                    acc += C[i, idx[a]] * f[idx[a]]
+                    acc += C[i, cidx[a]] * f[cidx[a]]
                 w[i] = acc
                 if acc < -eps:
                     nviol += 1
-                    last = i
+                    if i > last:
+                        last = i
         if nviol == 0:
             return it, _natural_residual(C, f, w)
         if nviol < best or tries > 0:
@@ -185,6 +303,8 @@ def _step_tail(
     Cf0,
     C,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     w,
@@ -209,12 +329,18 @@ def _step_tail(
     it, res = _lcp(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
     for i in range(nc):
         df[i] = f[i] - f0[i]
-    for i in range(nc):
-        acc = ubar[i]
-        for j in range(nc):
-            acc += Cs[i, j] * df[j]
-        U[n, i] = acc
-        F[n, i] = f[i]
+    if ct_diag:
+        # u = ubar + C_s df = gap - b + h - C_tread df (w is the gap): saves an nc^2 pass
+        for i in range(nc):
+            U[n, i] = w[i] - b[i] + hrow[i] - ctd[i] * df[i]
+            F[n, i] = f[i]
+    else:
+        for i in range(nc):
+            acc = ubar[i]
+            for j in range(nc):
+                acc += Cs[i, j] * df[j]
+            U[n, i] = acc
+            F[n, i] = f[i]
     RES[n] = res
     IT[n] = it
     return it > 0
@@ -240,6 +366,8 @@ def _run_recursive(
     Cf0,
     C,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,
@@ -286,6 +414,8 @@ def _run_recursive(
             Cf0,
             C,
             Cs,
+            ctd,
+            ct_diag,
             f0,
             f,
             w,
@@ -335,6 +465,8 @@ def _run_table(
     Cf0,
     C,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,
@@ -377,6 +509,8 @@ def _run_table(
             Cf0,
             C,
             Cs,
+            ctd,
+            ct_diag,
             f0,
             f,
             w,
@@ -422,6 +556,8 @@ def _run_direct(
     Cf0,
     C,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,
@@ -478,6 +614,8 @@ def _run_direct(
             Cf0,
             C,
             Cs,
+            ctd,
+            ct_diag,
             f0,
             f,
             w,

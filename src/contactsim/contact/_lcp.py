@@ -135,7 +135,7 @@ def solve_lcp(
     w = np.empty(n)
     act = f > 0
     cidx = np.zeros(n, np.int64)
-    cn = np.array([-1], np.int64)
+    cn = np.array([-1, 0], np.int64)
     cinv = np.zeros((n, n))
     it, res = K._lcp(code, C, q, f, w, act, cidx, cn, cinv, float(tol), int(max_iter))
     if it < 0 and raise_on_failure:

@@ -28,7 +28,8 @@ def _residual(C, f, w):
 
 
 def lcp_bpp_ref(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
-    """Twin of ``_lcp_bpp`` (``cidx``, ``cn``, ``cinv`` are accepted and ignored)."""
+    """Twin of ``_lcp_bpp``: fresh solves, no cached inverse (``cidx``, ``cn``, ``cinv``
+    are accepted and ignored)."""
     n = q.size
     scale = np.max(np.abs(q)) if n else 0.0
     eps = tol * (scale if scale > 0 else 1.0)
@@ -106,6 +107,7 @@ def lcp_brute_force(C, q):
 def _tail(
     n, ubar, hrow, b, Cf0, C, Cs, f0, f, act, cidx, cn, cinv, method, tol, max_iter, F, U, RES, IT
 ):
+    """LCP of one row; ``u = ubar + C_s df`` always (the kernel may use the gap identity)."""
     q = b + ubar - hrow - Cf0
     w = np.empty_like(q)
     it, res = lcp_ref(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
@@ -136,6 +138,8 @@ def run_recursive_ref(
     Cf0,
     C,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,
@@ -203,6 +207,8 @@ def run_table_ref(
     Cf0,
     C,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,
@@ -270,6 +276,8 @@ def run_direct_ref(
     Cf0,
     C,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,

@@ -166,7 +166,7 @@ def contact_system(tyre, speed_kmh: float | None = None, **tyre_kw) -> ContactSy
     from ..basis import ModalBasis
 
     if isinstance(tyre, ModalBasis):
-        tyre = rolling.RollingModel.from_basis(tyre)
+        tyre = rolling.RollingModel.from_basis(tyre, nodes="contact")
     if isinstance(tyre, rolling.RollingModel):
         if speed_kmh is None:
             raise ValueError("speed_kmh (km/h) is required to roll a model or basis")
@@ -450,7 +450,7 @@ def simulate(
     f = f_s.copy()
     act = f > 0
     cidx = np.zeros(nc, np.int64)
-    cn = np.array([-1], np.int64)
+    cn = np.array([-1, 0], np.int64)
     cinv = np.zeros((nc, nc))
     prog = np.array([0], np.int64)
     Lr, Li = np.ascontiguousarray(L.real), np.ascontiguousarray(L.imag)
@@ -484,11 +484,15 @@ def simulate(
         state_args = (system.poles, bw, float(dt), Lr, Li, Rr, Ri, hist, ubase, df_s)
         kernel = K._run_direct
 
+    ctd = np.ascontiguousarray(np.diag(Ct))
+    ct_diag = bool(np.count_nonzero(Ct - np.diag(ctd)) == 0)
     common = (
         b,
         Cf0,
         C,
         Cs,
+        ctd,
+        ct_diag,
         f0,
         f,
         act,

@@ -102,7 +102,7 @@ def synthetic_system(
     node_mass : float
         Sets the mode-shape scale ``1/sqrt(node_mass)`` (kg), i.e. the structure's stiffness.
     gyro : float
-        Size of the skew coupling G1 (dimensionless).
+        Size of the skew coupling G1 (dimensionless, ~ its spectral norm / 2).
     seed : int
         Random seed.
     return_modal : bool
@@ -135,7 +135,7 @@ def synthetic_system(
     phi = basis @ coef
     phi += 0.3 * rng.normal(size=phi.shape)
     phi /= np.sqrt(node_mass) * np.sqrt(np.mean(phi**2, axis=0))[None, :] * np.sqrt(nc)
-    G = rng.normal(size=(n_modes, n_modes)) * gyro
+    G = rng.normal(size=(n_modes, n_modes)) * (gyro / np.sqrt(n_modes))
     G1 = 0.5 * (G - G.T)
     S2 = G1 @ G1
     Dm = np.diag(alpha + beta * omega**2)

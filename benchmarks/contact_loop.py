@@ -1,0 +1,377 @@
+"""Benchmark of the contact loop: time per step and real-time factor per engine.
+
+Synthetic systems with tyre-like poles (eigenfrequencies up to 800 Hz, the paper's Rayleigh
+damping alpha = 30 1/s, beta = 1e-4 s, a gyroscopic coupling at 80 km/h-like spin) on a grid
+of (modes, contact nodes); a loaded patch on a small-amplitude texture, Winkler tread, the
+default LCP. The kernels are timed directly on steps whose convolution history is full
+(n > K), so the numbers are per-step costs of the loop, set-up excluded.
+
+Measured in one run: recursive/table and recursive/direct at a 200-step history and at the
+history the table needs for g to decay to 1 % of its peak (the table's memory there is
+reported; its time is extrapolated linearly in K from two measured K when it would not
+fit); the recursive step against its two unavoidable complex mat-vecs done by BLAS
+(numpy ``@``); and the error of a table truncated at 200 steps against the recursion.
+
+Usage: python benchmarks/contact_loop.py [--json] [--full] [--dt 1e-4]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
+
+from contactsim.contact import _kernels as K  # noqa: E402
+from contactsim.contact import (  # noqa: E402
+    foh_coefficients,
+    impulse_table,
+    simulate,
+    tread_compliance,
+)
+from contactsim.contact._lcp import lcp_method_code  # noqa: E402
+from contactsim.contact._synthetic import synthetic_system  # noqa: E402
+
+SPIN = 70.0  # rad/s: ~76 km/h on the 0.3 m synthetic tread
+
+
+_SYSTEMS: dict = {}
+
+
+def make_system(n_modes, nc, seed=0):
+    key = (n_modes, nc, seed)
+    if key not in _SYSTEMS:
+        _SYSTEMS[key] = _make_system(n_modes, nc, seed)
+    return _SYSTEMS[key]
+
+
+def _make_system(n_modes, nc, seed):
+    ny = max(1, int(round(np.sqrt(nc / 1.5))))
+    nx = int(np.ceil(nc / ny))
+    return synthetic_system(
+        nx=nx,
+        ny=ny,
+        n_modes=n_modes,
+        f_min_hz=30.0,
+        f_max_hz=800.0,
+        spin=SPIN,
+        load=3000.0,
+        deflection=15e-3,
+        spacing=4e-3,
+        width=0.12,
+        node_mass=0.05,
+        seed=seed,
+    )
+
+
+def texture(system, nsteps, dt, amp=2e-5, seed=1):
+    g = system.grid
+    rng = np.random.default_rng(seed)
+    x = np.arange(-0.5, system.speed * nsteps * dt + 0.5, 1e-3)
+    z = np.convolve(rng.normal(size=x.size), np.ones(5) / 5, mode="same") * amp
+    xi = g.xy[None, :, 0] + system.speed * dt * np.arange(nsteps)[:, None]
+    return np.ascontiguousarray(np.interp(xi, x, z))
+
+
+class Setup:
+    def __init__(self, system, dt):
+        g = system.grid
+        self.system, self.dt, self.nc, self.m = system, dt, g.nc, system.poles.size
+        self.E, self.c0, self.c1 = foh_coefficients(system.poles, dt)
+        L, R = system.L, system.R
+        self.Lr, self.Li = np.ascontiguousarray(L.real), np.ascontiguousarray(L.imag)
+        self.Rr, self.Ri = np.ascontiguousarray(R.real), np.ascontiguousarray(R.imag)
+        self.Cs = np.ascontiguousarray(2 * np.real((L * self.c1) @ R))
+        Ct = tread_compliance(g)  # Winkler: diagonal
+        self.ctd = np.ascontiguousarray(np.diag(Ct))
+        self.C = np.ascontiguousarray(self.Cs + Ct)
+        self.code, self.lcp = lcp_method_code("auto", self.C)
+        self.b = np.ascontiguousarray(g.z_static - g.road_z)
+        self.f0 = g.f0.copy()
+        self.Cf0 = self.C @ self.f0
+
+    def common(self, n1):
+        nc = self.nc
+        f = self.f0.copy()
+        return (
+            self.b,
+            self.Cf0,
+            self.C,
+            self.Cs,
+            self.ctd,
+            True,
+            self.f0,
+            f,
+            f > 0,
+            np.zeros(nc, np.int64),
+            np.array([-1, 0]),
+            np.zeros((nc, nc)),
+            self.code,
+            1e-10,
+            100 * nc + 1000,
+            np.zeros((n1, nc)),
+            np.zeros((n1, nc)),
+            np.zeros(n1),
+            np.zeros(n1, np.int64),
+            np.zeros(1, np.int64),
+        )
+
+    def time_recursive(self, nsteps, heights):
+        m = self.m
+        st = (
+            self.E,
+            self.c0,
+            self.c1,
+            self.Lr,
+            self.Li,
+            self.Rr,
+            self.Ri,
+            np.zeros(m),
+            np.zeros(m),
+            np.zeros(m),
+            np.zeros(m),
+        )
+        args = self.common(nsteps + 1)
+        t0 = time.perf_counter()
+        status = K._run_recursive(1, nsteps + 1, heights, *st, *args)
+        el = time.perf_counter() - t0
+        assert status == 0, f"LCP failed at step {status}"
+        return el / nsteps, args[-2]
+
+    def time_table(self, hist_len, nsteps, heights, H=None):
+        if H is None:
+            H = np.ascontiguousarray(
+                impulse_table(self.system.L, self.system.R, self.system.poles, self.dt, hist_len)
+            )
+        n0 = hist_len + 1
+        st = (H, np.zeros((hist_len, self.nc)), np.zeros(self.nc), np.zeros(self.nc))
+        args = self.common(n0 + nsteps)
+        t0 = time.perf_counter()
+        status = K._run_table(n0, n0 + nsteps, heights, *st, *args)
+        el = time.perf_counter() - t0
+        assert status == 0
+        return el / nsteps
+
+    def time_direct(self, hist_len, nsteps, heights):
+        n0 = hist_len + 1
+        bw = self.c0 + self.c1 * self.E
+        st = (
+            self.system.poles,
+            bw,
+            self.dt,
+            self.Lr,
+            self.Li,
+            self.Rr,
+            self.Ri,
+            np.zeros((hist_len, self.nc)),
+            np.zeros(self.nc),
+            np.zeros(self.nc),
+        )
+        args = self.common(n0 + nsteps)
+        t0 = time.perf_counter()
+        status = K._run_direct(n0, n0 + nsteps, heights, *st, *args)
+        el = time.perf_counter() - t0
+        assert status == 0
+        return el / nsteps
+
+    def time_blas(self, reps=200):
+        L = self.system.L
+        R = self.system.R
+        z = np.random.default_rng(0).normal(size=self.m) + 0j
+        df = np.random.default_rng(1).normal(size=self.nc) + 0j
+        best = np.inf
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for _ in range(reps):
+                L @ z
+                R @ df
+            best = min(best, (time.perf_counter() - t0) / reps)
+        return best
+
+
+def decay_history(system, dt, frac=0.01, t_max=3.0):
+    """Steps until the point Green's function of the patch centre stays below frac x peak."""
+    g = system.grid
+    i = int(np.argmin(np.hypot(g.xy[:, 0], g.xy[:, 1])))
+    t = np.arange(0.0, t_max, dt)
+    Li, Ri = system.L[i], system.R[:, i]
+    gi = np.empty(t.size)
+    for k in range(0, t.size, 2000):
+        tt = t[k : k + 2000]
+        gi[k : k + 2000] = 2 * np.real(np.exp(np.outer(tt, system.poles)) @ (Li * Ri))
+    peak = np.max(np.abs(gi))
+    above = np.flatnonzero(np.abs(gi) > frac * peak)
+    return int(above[-1]) + 1
+
+
+def truncated_table_error(dt):
+    system = make_system(100, 50)
+    g = system.grid
+
+    class Road:
+        xi_range = (-np.inf, np.inf)
+        name = "texture"
+
+        def __init__(self):
+            rng = np.random.default_rng(3)
+            self.x = np.arange(-1.0, 5.0, 1e-3)
+            self.z = np.convolve(rng.normal(size=self.x.size), np.ones(5) / 5, "same") * 2e-4
+
+        def height(self, xi, y):
+            return np.interp(xi, self.x, self.z)
+
+    road = Road()
+    rec = simulate(system, road, duration=0.1, dt=dt)
+    tab = simulate(system, road, duration=0.1, dt=dt, engine="table", history=200)
+    err = np.max(np.abs(tab.total_force - rec.total_force)) / np.ptp(rec.total_force)
+    return {
+        "modes": 100,
+        "contact_nodes": g.nc,
+        "steps": rec.n_steps,
+        "history": 200,
+        "max_total_force_error_rel_ptp": float(err),
+    }
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true", help="print the table as JSON")
+    ap.add_argument(
+        "--full", action="store_true", help="the full (modes, nodes) grid up to 2000 nodes (long)"
+    )
+    ap.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
+    args = ap.parse_args(argv)
+    dt = args.dt
+    modes = (100, 200, 400, 600) if args.full else (100, 600)
+    nodes = (50, 200, 600, 2000) if args.full else (50, 200, 600)
+    # warm the kernels
+    w = Setup(make_system(6, 8), dt)
+    h = texture(w.system, 40, dt)
+    w.time_recursive(30, h)
+    w.time_table(5, 5, h)
+    w.time_direct(5, 5, h)
+
+    rows = []
+    for m in modes:
+        for nc in nodes:
+            system = make_system(m, nc)
+            s = Setup(system, dt)
+            nrec = 400
+            h = texture(system, nrec + 300, dt)
+            t_rec, iters = s.time_recursive(nrec, h)
+            K200 = 200
+            ntab = 20 if s.nc <= 600 else 5
+            t_tab = s.time_table(K200, ntab, h)
+            ndir = 3 if s.nc * s.m <= 120_000 else 1
+            t_dir = s.time_direct(K200, ndir, h)
+            t_blas = s.time_blas()
+            rows.append(
+                {
+                    "modes": m,
+                    "poles": s.m,
+                    "contact_nodes": s.nc,
+                    "lcp": s.lcp,
+                    "lcp_iterations_mean": float(np.mean(np.abs(iters[1:]))),
+                    "recursive_us_per_step": t_rec * 1e6,
+                    "table200_us_per_step": t_tab * 1e6,
+                    "direct200_us_per_step": t_dir * 1e6,
+                    "blas_2matvec_us": t_blas * 1e6,
+                    "realtime_factor_recursive": dt / t_rec,
+                    "realtime_factor_table200": dt / t_tab,
+                    "realtime_factor_direct200": dt / t_dir,
+                    "recursive_over_blas": t_rec / t_blas,
+                }
+            )
+            if not args.json:
+                r = rows[-1]
+                print(
+                    f"modes {m:4d} nodes {s.nc:5d}: recursive {r['recursive_us_per_step']:9.1f}"
+                    f" us  table200 {r['table200_us_per_step']:10.1f} us  direct200 "
+                    f"{r['direct200_us_per_step']:11.1f} us  BLAS {t_blas * 1e6:8.1f} us  "
+                    f"RTF {r['realtime_factor_recursive']:.3g}",
+                    file=sys.stderr,
+                )
+
+    # the target case: 600 modes, 600 contact nodes
+    system = make_system(600, 600)
+    s = Setup(system, dt)
+    K1 = decay_history(system, dt)
+    h = texture(system, 800, dt)
+    t_rec, _ = s.time_recursive(400, h)
+    t_tab = {}
+    for Kh in (50, 200):
+        t_tab[Kh] = s.time_table(Kh, 20, h)
+    mem_K1 = 8.0 * (K1 + 1) * s.nc**2
+    slope = (t_tab[200] - t_tab[50]) / 150.0
+    t_tab_K1 = t_tab[200] + slope * (K1 - 200)
+    t_dir200 = s.time_direct(200, 1, h)
+    t_dir50 = s.time_direct(50, 2, h)
+    dslope = (t_dir200 - t_dir50) / 150.0
+    t_dir_K1 = t_dir200 + dslope * (K1 - 200)
+    t_blas = s.time_blas()
+    target = {
+        "modes": 600,
+        "poles": s.m,
+        "contact_nodes": s.nc,
+        "dt": dt,
+        "lcp": s.lcp,
+        "history_1pct_steps": K1,
+        "history_1pct_s": K1 * dt,
+        "table_memory_at_1pct_GiB": mem_K1 / 1024**3,
+        "recursive_us_per_step": t_rec * 1e6,
+        "table_us_per_step_K50": t_tab[50] * 1e6,
+        "table_us_per_step_K200": t_tab[200] * 1e6,
+        "table_us_per_step_K1pct_extrapolated": t_tab_K1 * 1e6,
+        "direct_us_per_step_K50": t_dir50 * 1e6,
+        "direct_us_per_step_K200": t_dir200 * 1e6,
+        "direct_us_per_step_K1pct_extrapolated": t_dir_K1 * 1e6,
+        "table_over_recursive_K200": t_tab[200] / t_rec,
+        "direct_over_recursive_K200": t_dir200 / t_rec,
+        "table_over_recursive_K1pct": t_tab_K1 / t_rec,
+        "direct_over_recursive_K1pct": t_dir_K1 / t_rec,
+        "blas_2matvec_us": t_blas * 1e6,
+        "recursive_over_blas": t_rec / t_blas,
+        "realtime_factor_recursive": dt / t_rec,
+    }
+    trunc = truncated_table_error(dt)
+    out = {
+        "grid": rows,
+        "target_600x600": target,
+        "truncated_table": trunc,
+        "threads": os.environ.get("NUMBA_NUM_THREADS", "default"),
+        "note": "table/direct at the 1 % history extrapolated linearly in K from K = 50 "
+        "and 200 (their cost is linear in K); synthetic systems, not a tyre",
+    }
+    if args.json:
+        print(json.dumps(out, indent=1))
+    else:
+        print("\n(modes, nodes) grid, time per step (us) and real-time factor (dt / step):")
+        print(
+            f"{'modes':>5} {'nodes':>6} {'lcp':>4} {'recursive':>10} {'table200':>10} "
+            f"{'direct200':>11} {'BLAS 2mv':>9} {'rec/BLAS':>8} {'RTF rec':>8}"
+        )
+        for r in rows:
+            print(
+                f"{r['modes']:5d} {r['contact_nodes']:6d} {r['lcp']:>4} "
+                f"{r['recursive_us_per_step']:10.1f} {r['table200_us_per_step']:10.1f} "
+                f"{r['direct200_us_per_step']:11.1f} {r['blas_2matvec_us']:9.1f} "
+                f"{r['recursive_over_blas']:8.2f} {r['realtime_factor_recursive']:8.3g}"
+            )
+        print(f"\ntarget 600 modes x {target['contact_nodes']} nodes, dt = {dt:g} s:")
+        for k, v in target.items():
+            print(f"  {k}: {v:.4g}" if isinstance(v, float) else f"  {k}: {v}")
+        print(
+            f"\ntable truncated at 200 steps vs recursive ({trunc['modes']} modes, "
+            f"{trunc['contact_nodes']} nodes, {trunc['steps']} steps): max total-force "
+            f"error {trunc['max_total_force_error_rel_ptp']:.3g} of its peak-to-peak"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

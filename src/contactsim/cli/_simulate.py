@@ -1,0 +1,192 @@
+"""``contactsim simulate``: roll a tyre over a road, write the result (HDF5, optional .rrd
+and figure) and print a summary. Speeds in km/h, deflections in mm; SI inside."""
+
+from __future__ import annotations
+
+import sys
+
+from ._main import CLIError
+
+__all__ = ["register"]
+
+#: static load applied to an unloaded basis when neither --load-n nor --deflection-mm is
+#: given: the paper's 2750 N
+DEFAULT_LOAD_N = 2750.0
+
+
+def register(subparsers) -> None:
+    from ..roads import SPEC_HELP
+    from ._common import TYRE_HELP, add_damping_args
+
+    p = subparsers.add_parser(
+        "simulate",
+        help="time-domain contact simulation of a rolling tyre on a road",
+        description="Roll a tyre over a road at constant speed and solve the contact each "
+        "step (vehicle-fixed frame, M-ALE Green's functions). Writes an HDF5 result "
+        "(datasets t, node_force, node_disp, total_force, contact_area, centroid, ...). "
+        "Ctrl-C stops the run and saves the steps computed so far (marked interrupted).",
+    )
+    p.add_argument("--tyre", default="builtin:ring", help=TYRE_HELP + " (default builtin:ring)")
+    p.add_argument("--road", default="iso10844", help=SPEC_HELP + " (default iso10844)")
+    p.add_argument("--speed-kmh", type=float, default=80.0, help="travel speed, km/h (default 80)")
+    p.add_argument("--duration", type=float, default=0.5, help="simulated time, s (default 0.5)")
+    p.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
+    p.add_argument(
+        "--engine",
+        choices=["recursive", "direct", "table"],
+        default="recursive",
+        help="contact engine (default recursive: exact FOH recursion)",
+    )
+    p.add_argument(
+        "--history",
+        type=int,
+        default=None,
+        help="convolution length of direct/table, steps (default: whole run)",
+    )
+    p.add_argument(
+        "--tread",
+        choices=["winkler", "halfspace", "layer", "none"],
+        default="winkler",
+        help="local tread compliance (default winkler)",
+    )
+    p.add_argument(
+        "--tread-modulus-mpa",
+        type=float,
+        default=5.0,
+        help="tread rubber Young's modulus, MPa (default 5)",
+    )
+    p.add_argument(
+        "--tread-thickness-mm",
+        type=float,
+        default=8.0,
+        help="tread thickness, mm (default 8; Winkler k = E/h = 6.25e8 N/m^3)",
+    )
+    p.add_argument(
+        "--load-n",
+        type=float,
+        default=None,
+        help=f"static load for an unloaded basis, N (default {DEFAULT_LOAD_N:g})",
+    )
+    p.add_argument(
+        "--deflection-mm",
+        type=float,
+        default=None,
+        help="press an unloaded basis onto the road by this deflection, mm",
+    )
+    p.add_argument(
+        "--lcp",
+        choices=["auto", "bpp", "pgs"],
+        default="auto",
+        help="contact solver: principal pivoting (bpp), projected Gauss-Seidel "
+        "(pgs) or auto (pgs when diagonally dominant)",
+    )
+    p.add_argument(
+        "--allow-coarse-dt",
+        action="store_true",
+        help="accept a step in which the road moves more than the contact grid spacing",
+    )
+    p.add_argument("--out", default="run.h5", help="result file (HDF5), default run.h5")
+    p.add_argument("--rrd", default=None, help="also write a Rerun recording (.rrd)")
+    p.add_argument("--plot", default=None, help="also write a quick figure (png/pdf)")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_damping_args(p)
+    p.set_defaults(func=handler)
+
+
+def handler(args) -> int:
+    import numpy as np
+
+    from ..contact import ContactSolveError, contact_system, simulate
+    from ..tyres import resolve
+    from ._common import emit_json, tyre_kwargs
+
+    if args.deflection_mm is not None and args.load_n is not None:
+        raise CLIError("give --load-n or --deflection-mm, not both")
+    tyre = resolve(args.tyre)
+    kw = tyre_kwargs(args)
+    if args.rolling_radius is not None:
+        kw["rolling_radius"] = args.rolling_radius
+    system = contact_system(tyre, args.speed_kmh, **kw)
+    system.name = system.name or str(args.tyre)
+    press = {}
+    if system.grid.is_loaded:
+        if args.deflection_mm is not None or args.load_n is not None:
+            raise CLIError(
+                f"{args.tyre} is a loaded basis ({system.grid.f0.sum():.0f} N): --load-n and "
+                "--deflection-mm apply to unloaded bases only"
+            )
+    elif args.deflection_mm is not None:
+        press["deflection"] = args.deflection_mm * 1e-3
+    else:
+        press["load"] = DEFAULT_LOAD_N if args.load_n is None else args.load_n
+
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+
+        bar = tqdm(
+            total=max(int(round(args.duration / args.dt)), 1),
+            unit="step",
+            file=sys.stderr,
+            desc="simulate",
+            leave=False,
+        )
+
+    def progress(done, total):
+        bar.update(done - bar.n)
+
+    try:
+        result = simulate(
+            system,
+            args.road,
+            duration=args.duration,
+            dt=args.dt,
+            engine=args.engine,
+            history=args.history,
+            tread=args.tread,
+            tread_modulus=args.tread_modulus_mpa * 1e6,
+            tread_thickness=args.tread_thickness_mm * 1e-3,
+            lcp=args.lcp,
+            allow_coarse_dt=args.allow_coarse_dt,
+            progress=progress if bar else None,
+            **press,
+        )
+        failure = None
+    except ContactSolveError as exc:
+        result, failure = exc.result, exc
+    finally:
+        if bar is not None:
+            bar.close()
+    result.params["tyre_spec"] = str(args.tyre)
+    result.params["road_spec"] = str(args.road)
+    result.save(args.out)
+    if args.plot:
+        result.plot(args.plot)
+    if args.rrd:
+        result.log_rerun(args.rrd)
+    summary = result.summary()
+    summary["out"] = str(args.out)
+    if args.json:
+        emit_json(summary)
+    else:
+        state = " (INTERRUPTED: partial result)" if result.interrupted else ""
+        print(
+            f"{result.params['tyre']} on {result.params['road']} at {args.speed_kmh:g} km/h, "
+            f"{summary['steps']} steps of {args.dt:g} s, engine {args.engine}{state}"
+        )
+        print(
+            f"  total force: mean {summary['mean_force_N']:.2f} N, peak "
+            f"{summary['peak_force_N']:.2f} N, RMS {summary['rms_force_N']:.2f} N"
+        )
+        print(
+            f"  mean contact area {summary['mean_contact_area_mm2']:.1f} mm^2, centroid x "
+            f"{np.nanmean(result.centroid[:, 0]) * 1e3:+.2f} mm (mean)"
+        )
+        print(
+            f"  runtime {summary['runtime_s']:.3f} s, real-time factor "
+            f"{summary['realtime_factor']:.3g}; wrote {args.out}"
+        )
+    if failure is not None:
+        raise CLIError(f"{failure} (partial result saved to {args.out})")
+    return 130 if result.interrupted else 0
