@@ -102,6 +102,7 @@ class Setup:
             self.b,
             self.Cf0,
             self.C,
+            np.ascontiguousarray(np.diag(self.C)),
             self.Cs,
             self.ctd,
             True,

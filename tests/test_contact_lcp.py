@@ -67,6 +67,7 @@ def test_lcp_kernel_equals_numpy_twin(contact_kernels, method):
             res = fn(
                 method,
                 C,
+                np.diag(C).copy(),
                 q,
                 f,
                 w,

@@ -31,10 +31,10 @@ PGS = 1
 
 
 @njit(**NJIT_FLAGS)
-def _natural_residual(C, f, w):
+def _natural_residual(cdiag, f, w):
     res = 0.0
     for i in range(f.size):
-        v = f[i] * C[i, i]
+        v = f[i] * cdiag[i]
         if w[i] < v:
             v = w[i]
         if abs(v) > res:
@@ -172,7 +172,7 @@ def _cache_sync(C, act, cidx, cn, cinv, pos):
 
 
 @njit(**NJIT_FLAGS)
-def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     """Block principal pivoting with Murty's single-pivot safeguard (finite for P-matrices).
 
     ``act`` (bool, in/out) is the warm-start active set; ``cidx``/``cn``/``cinv`` cache the
@@ -209,7 +209,7 @@ def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
         for i in range(n):
             if act[i]:
                 w[i] = 0.0
-                if f[i] * C[i, i] < -eps:
+                if f[i] * cdiag[i] < -eps:
                     nviol += 1
                     if i > last:
                         last = i
@@ -223,7 +223,7 @@ def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
                     if i > last:
                         last = i
         if nviol == 0:
-            return it, _natural_residual(C, f, w)
+            return it, _natural_residual(cdiag, f, w)
         if nviol < best or tries > 0:
             if nviol < best:
                 best = nviol
@@ -232,17 +232,17 @@ def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
                 tries -= 1
             for i in range(n):
                 if act[i]:
-                    if f[i] * C[i, i] < -eps:
+                    if f[i] * cdiag[i] < -eps:
                         act[i] = False
                 elif w[i] < -eps:
                     act[i] = True
         else:
             act[last] = not act[last]
-    return -max_iter, _natural_residual(C, f, w)
+    return -max_iter, _natural_residual(cdiag, f, w)
 
 
 @njit(**NJIT_FLAGS)
-def _lcp_pgs(C, q, f, w, tol, max_iter):
+def _lcp_pgs(C, cdiag, q, f, w, tol, max_iter):
     """Projected Gauss-Seidel from the warm start ``f`` (converges for diagonally dominant C).
 
     Stops when no force changes by more than ``tol * max|q|`` in gap units (m).
@@ -264,10 +264,10 @@ def _lcp_pgs(C, q, f, w, tol, max_iter):
             acc = q[i]
             for j in range(n):
                 acc += C[i, j] * f[j]
-            fn = f[i] - acc / C[i, i]
+            fn = f[i] - acc / cdiag[i]
             if fn < 0.0:
                 fn = 0.0
-            d = abs(fn - f[i]) * C[i, i]
+            d = abs(fn - f[i]) * cdiag[i]
             if d > dmax:
                 dmax = d
             f[i] = fn
@@ -278,20 +278,20 @@ def _lcp_pgs(C, q, f, w, tol, max_iter):
         for j in range(n):
             acc += C[i, j] * f[j]
         w[i] = acc
-    res = _natural_residual(C, f, w)
+    res = _natural_residual(cdiag, f, w)
     if dmax > eps:
         return -it, res
     return it, res
 
 
 @njit(**NJIT_FLAGS)
-def _lcp(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def _lcp(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     if method == PGS:
-        it, res = _lcp_pgs(C, q, f, w, tol, max_iter)
+        it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
         for i in range(f.size):
             act[i] = f[i] > 0.0
         return it, res
-    return _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    return _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
 
 
 @njit(**NJIT_FLAGS)
@@ -302,6 +302,7 @@ def _step_tail(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
     ctd,
     ct_diag,
@@ -326,7 +327,7 @@ def _step_tail(
     nc = f.size
     for i in range(nc):
         q[i] = b[i] + ubar[i] - hrow[i] - Cf0[i]
-    it, res = _lcp(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    it, res = _lcp(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
     for i in range(nc):
         df[i] = f[i] - f0[i]
     if ct_diag:
@@ -365,6 +366,7 @@ def _run_recursive(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
     ctd,
     ct_diag,
@@ -413,6 +415,7 @@ def _run_recursive(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
             ctd,
             ct_diag,
@@ -464,6 +467,7 @@ def _run_table(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
     ctd,
     ct_diag,
@@ -508,6 +512,7 @@ def _run_table(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
             ctd,
             ct_diag,
@@ -555,6 +560,7 @@ def _run_direct(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
     ctd,
     ct_diag,
@@ -613,6 +619,7 @@ def _run_direct(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
             ctd,
             ct_diag,

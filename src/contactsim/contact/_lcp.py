@@ -137,7 +137,20 @@ def solve_lcp(
     cidx = np.zeros(n, np.int64)
     cn = np.array([-1, 0], np.int64)
     cinv = np.zeros((n, n))
-    it, res = K._lcp(code, C, q, f, w, act, cidx, cn, cinv, float(tol), int(max_iter))
+    it, res = K._lcp(
+        code,
+        C,
+        np.ascontiguousarray(np.diag(C)),
+        q,
+        f,
+        w,
+        act,
+        cidx,
+        cn,
+        cinv,
+        float(tol),
+        int(max_iter),
+    )
     if it < 0 and raise_on_failure:
         raise LCPError(
             f"LCP ({name}, n = {n}) did not converge in {max_iter} iterations: residual "

@@ -27,7 +27,7 @@ def _residual(C, f, w):
     return float(np.max(np.abs(np.minimum(f * np.diag(C), w)))) if f.size else 0.0
 
 
-def lcp_bpp_ref(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     """Twin of ``_lcp_bpp``: fresh solves, no cached inverse (``cidx``, ``cn``, ``cinv``
     are accepted and ignored)."""
     n = q.size
@@ -58,7 +58,7 @@ def lcp_bpp_ref(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     return -max_iter, _residual(C, f, w)
 
 
-def lcp_pgs_ref(C, q, f, w, tol, max_iter):
+def lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter):
     """Twin of ``_lcp_pgs``."""
     n = q.size
     scale = np.max(np.abs(q)) if n else 0.0
@@ -79,13 +79,13 @@ def lcp_pgs_ref(C, q, f, w, tol, max_iter):
     return (-it, res) if dmax > eps else (it, res)
 
 
-def lcp_ref(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def lcp_ref(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     """Twin of ``_lcp``."""
     if method == PGS:
-        it, res = lcp_pgs_ref(C, q, f, w, tol, max_iter)
+        it, res = lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter)
         act[:] = f > 0
         return it, res
-    return lcp_bpp_ref(C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    return lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
 
 
 def lcp_brute_force(C, q):
@@ -105,12 +105,32 @@ def lcp_brute_force(C, q):
 
 
 def _tail(
-    n, ubar, hrow, b, Cf0, C, Cs, f0, f, act, cidx, cn, cinv, method, tol, max_iter, F, U, RES, IT
+    n,
+    ubar,
+    hrow,
+    b,
+    Cf0,
+    C,
+    cdiag,
+    Cs,
+    f0,
+    f,
+    act,
+    cidx,
+    cn,
+    cinv,
+    method,
+    tol,
+    max_iter,
+    F,
+    U,
+    RES,
+    IT,
 ):
     """LCP of one row; ``u = ubar + C_s df`` always (the kernel may use the gap identity)."""
     q = b + ubar - hrow - Cf0
     w = np.empty_like(q)
-    it, res = lcp_ref(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    it, res = lcp_ref(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
     df = f - f0
     U[n] = ubar + Cs @ df
     F[n] = f
@@ -137,6 +157,7 @@ def run_recursive_ref(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
     ctd,
     ct_diag,
@@ -170,6 +191,7 @@ def run_recursive_ref(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
             f0,
             f,
@@ -206,6 +228,7 @@ def run_table_ref(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
     ctd,
     ct_diag,
@@ -236,6 +259,7 @@ def run_table_ref(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
             f0,
             f,
@@ -275,6 +299,7 @@ def run_direct_ref(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
     ctd,
     ct_diag,
@@ -310,6 +335,7 @@ def run_direct_ref(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
             f0,
             f,

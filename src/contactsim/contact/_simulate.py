@@ -490,6 +490,7 @@ def simulate(
         b,
         Cf0,
         C,
+        np.ascontiguousarray(np.diag(C)),
         Cs,
         ctd,
         ct_diag,
