@@ -1,0 +1,140 @@
+"""``contactsim simulate`` through a subprocess."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from contactsim.results import SimulationResult
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = SRC + os.pathsep + env.get("PYTHONPATH", "")
+    env.setdefault("NUMBA_CACHE_DIR", str(Path(SRC).parent / ".numba_cache"))
+    return env
+
+
+def _run(*args, **kw):
+    return subprocess.run(
+        [sys.executable, "-m", "contactsim", "simulate", *args],
+        capture_output=True,
+        text=True,
+        env=_env(),
+        timeout=300,
+        **kw,
+    )
+
+
+def test_simulate_cli_json_and_files(tmp_path):
+    out = tmp_path / "run.h5"
+    png = tmp_path / "run.png"
+    p = _run(
+        "--tyre",
+        "builtin:ring-loaded",
+        "--road",
+        "sine:amp=0.05mm,wl=20mm",
+        "--speed-kmh",
+        "60",
+        "--duration",
+        "0.02",
+        "--dt",
+        "1e-4",
+        "--out",
+        str(out),
+        "--plot",
+        str(png),
+        "--json",
+        "--no-progress",
+    )
+    assert p.returncode == 0, p.stderr
+    s = json.loads(p.stdout)
+    for k in (
+        "mean_force_N",
+        "peak_force_N",
+        "rms_force_N",
+        "mean_contact_area_mm2",
+        "runtime_s",
+        "realtime_factor",
+        "steps",
+    ):
+        assert k in s, k
+    assert s["steps"] == 200
+    r = SimulationResult.load(out)
+    np.testing.assert_allclose(s["mean_force_N"], r.total_force.mean(), rtol=1e-12)
+    assert r.params["speed_kmh"] == 60.0 and r.params["engine"] == "recursive"
+    assert png.stat().st_size > 10_000
+
+
+def test_simulate_cli_errors(tmp_path):
+    p = _run(
+        "--tyre",
+        "builtin:ring-loaded",
+        "--road",
+        "flat",
+        "--dt",
+        "1e-3",
+        "--duration",
+        "0.01",
+        "--out",
+        str(tmp_path / "x.h5"),
+        "--no-progress",
+    )
+    assert p.returncode == 2 and "too coarse" in p.stderr, p.stderr
+    p = _run(
+        "--tyre",
+        "builtin:ring-loaded",
+        "--load-n",
+        "3000",
+        "--road",
+        "flat",
+        "--out",
+        str(tmp_path / "x.h5"),
+        "--no-progress",
+    )
+    assert p.returncode == 2 and "loaded basis" in p.stderr, p.stderr
+
+
+def test_simulate_cli_ctrl_c_saves_partial_result(tmp_path):
+    out = tmp_path / "run.h5"
+    err = tmp_path / "stderr.txt"
+    with open(err, "w") as fe:
+        proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "contactsim",
+                "simulate",
+                "--tyre",
+                "builtin:ring-loaded",
+                "--road",
+                "flat",
+                "--speed-kmh",
+                "50",
+                "--duration",
+                "1000",
+                "--out",
+                str(out),
+            ],
+            stdout=subprocess.PIPE,
+            stderr=fe,
+            text=True,
+            env=_env(),
+        )
+        deadline = time.time() + 120
+        while time.time() < deadline and "step" not in err.read_text():
+            time.sleep(0.2)
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        stdout, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.read_text()
+    r = SimulationResult.load(out)
+    assert r.interrupted and 0 < r.n_steps < 10_000_000
+    assert "INTERRUPTED" in stdout
