@@ -261,20 +261,24 @@ class SimulationResult:
         ax[0, 1].set(xlabel="t (ms)", ylabel="contact area (mm$^2$)", title="contact area")
         ax[1, 0].plot(t_ms, self.centroid[:, 0] * 1e3)
         ax[1, 0].set(xlabel="t (ms)", ylabel="centroid x (mm)", title="force centroid (+x fwd)")
-        sc = ax[1, 1].scatter(
-            self.node_xy[:, 0] * 1e3,
-            self.node_xy[:, 1] * 1e3,
-            c=self.node_force[-1],
-            cmap="viridis",
-            s=12,
-        )
-        fig.colorbar(sc, ax=ax[1, 1], label="node force (N)")
-        ax[1, 1].set(
-            xlabel="x (mm)",
-            ylabel="y (mm)",
-            title=f"forces at t = {t_ms[-1]:.1f} ms",
-            aspect="equal",
-        )
+        ax11 = ax[1, 1]
+        if np.ptp(self.node_xy[:, 1]) < 1e-9:  # one circumferential line: force along x
+            order = np.argsort(self.node_xy[:, 0])
+            x_mm = self.node_xy[order, 0] * 1e3
+            ax11.plot(x_mm, self.node_force[-1, order], ".-", label=f"t = {t_ms[-1]:.1f} ms")
+            ax11.plot(x_mm, self.node_force[:, order].mean(axis=0), "k--", label="time mean")
+            ax11.legend()
+            ax11.set(xlabel="x (mm)", ylabel="node force (N)", title="contact forces")
+        else:
+            sc = ax11.scatter(
+                self.node_xy[:, 0] * 1e3,
+                self.node_xy[:, 1] * 1e3,
+                c=self.node_force[-1],
+                cmap="viridis",
+                s=12,
+            )
+            fig.colorbar(sc, ax=ax11, label="node force (N)")
+            ax11.set(xlabel="x (mm)", ylabel="y (mm)", title=f"forces at t = {t_ms[-1]:.1f} ms")
         title = (
             f"{self.params.get('tyre', '')} on {self.params.get('road', '')}, "
             f"{self.params.get('speed_kmh', float('nan')):.0f} km/h"
