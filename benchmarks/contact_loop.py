@@ -23,7 +23,11 @@ import os
 import sys
 import time
 
-import numpy as np
+# the loop is single-threaded: compare it with single-threaded BLAS unless told otherwise
+for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 
@@ -110,7 +114,7 @@ class Setup:
             f,
             f > 0,
             np.zeros(nc, np.int64),
-            np.array([-1, 0]),
+            np.array([-1, 0, 0, 0, 0]),
             np.zeros((nc, nc)),
             self.code,
             1e-10,
@@ -122,7 +126,15 @@ class Setup:
             np.zeros(1, np.int64),
         )
 
-    def time_recursive(self, nsteps, heights):
+    def time_recursive(self, nsteps, heights, repeats=1):
+        best = None
+        for _ in range(repeats):
+            r = self._time_recursive(nsteps, heights)
+            if best is None or r[0] < best[0]:
+                best = r
+        return best
+
+    def _time_recursive(self, nsteps, heights):
         m = self.m
         st = (
             self.E,
@@ -229,13 +241,16 @@ def truncated_table_error(dt):
     road = Road()
     rec = simulate(system, road, duration=0.1, dt=dt)
     tab = simulate(system, road, duration=0.1, dt=dt, engine="table", history=200)
-    err = np.max(np.abs(tab.total_force - rec.total_force)) / np.ptp(rec.total_force)
+    diff = np.max(np.abs(tab.total_force - rec.total_force))
+    err = diff / np.ptp(rec.total_force)
+    err_mean = diff / np.mean(rec.total_force)
     return {
         "modes": 100,
         "contact_nodes": g.nc,
         "steps": rec.n_steps,
         "history": 200,
         "max_total_force_error_rel_ptp": float(err),
+        "max_total_force_error_rel_mean": float(err_mean),
     }
 
 
@@ -264,7 +279,7 @@ def main(argv=None):
             s = Setup(system, dt)
             nrec = 400
             h = texture(system, nrec + 300, dt)
-            t_rec, iters = s.time_recursive(nrec, h)
+            t_rec, iters = s.time_recursive(nrec, h, repeats=2)
             K200 = 200
             ntab = 20 if s.nc <= 600 else 5
             t_tab = s.time_table(K200, ntab, h)
@@ -303,7 +318,7 @@ def main(argv=None):
     s = Setup(system, dt)
     K1 = decay_history(system, dt)
     h = texture(system, 800, dt)
-    t_rec, _ = s.time_recursive(400, h)
+    t_rec, _ = s.time_recursive(400, h, repeats=3)
     t_tab = {}
     for Kh in (50, 200):
         t_tab[Kh] = s.time_table(Kh, 20, h)
@@ -339,12 +354,27 @@ def main(argv=None):
         "recursive_over_blas": t_rec / t_blas,
         "realtime_factor_recursive": dt / t_rec,
     }
+    lcp_cmp = []
+    for amp in (2e-5, 4e-4):
+        hh = texture(system, 401, dt, amp=amp)
+        for code, name in ((K.BPP, "bpp"), (K.PGS, "pgs"), (K.AUTO, "auto")):
+            s.code = code
+            tt, it = s.time_recursive(400, hh, repeats=2)
+            lcp_cmp.append(
+                {
+                    "texture_amp_m": amp,
+                    "lcp": name,
+                    "us_per_step": tt * 1e6,
+                    "mean_iterations": float(np.mean(np.abs(it[1:]))),
+                }
+            )
+    target["lcp_comparison"] = lcp_cmp
     trunc = truncated_table_error(dt)
     out = {
         "grid": rows,
         "target_600x600": target,
         "truncated_table": trunc,
-        "threads": os.environ.get("NUMBA_NUM_THREADS", "default"),
+        "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
         "note": "table/direct at the 1 % history extrapolated linearly in K from K = 50 "
         "and 200 (their cost is linear in K); synthetic systems, not a tyre",
     }
@@ -365,11 +395,20 @@ def main(argv=None):
             )
         print(f"\ntarget 600 modes x {target['contact_nodes']} nodes, dt = {dt:g} s:")
         for k, v in target.items():
+            if k == "lcp_comparison":
+                continue
             print(f"  {k}: {v:.4g}" if isinstance(v, float) else f"  {k}: {v}")
+        print("  LCP in the recursive step (texture amplitude, method, us/step, iterations):")
+        for c in target["lcp_comparison"]:
+            print(
+                f"    {c['texture_amp_m'] * 1e3:.2f} mm  {c['lcp']}  {c['us_per_step']:9.1f}"
+                f"  {c['mean_iterations']:.2f}"
+            )
         print(
             f"\ntable truncated at 200 steps vs recursive ({trunc['modes']} modes, "
             f"{trunc['contact_nodes']} nodes, {trunc['steps']} steps): max total-force "
-            f"error {trunc['max_total_force_error_rel_ptp']:.3g} of its peak-to-peak"
+            f"error {trunc['max_total_force_error_rel_ptp']:.3g} of its peak-to-peak, "
+            f"{trunc['max_total_force_error_rel_mean']:.3g} of its mean"
         )
     return 0
 

@@ -28,6 +28,6 @@ def contact_kernels():
 
     system = synthetic_system(nx=4, ny=1, n_modes=3, load=100.0)
     for engine in ("recursive", "direct", "table"):
-        for lcp in ("bpp", "pgs"):
+        for lcp in ("bpp", "pgs", "auto"):
             simulate(system, _Flat(), duration=3e-4, dt=1e-4, engine=engine, lcp=lcp)
     return True

@@ -164,7 +164,7 @@ def _texture_case(spin=40.0):
     return system, Table(x, z)
 
 
-@pytest.mark.parametrize("lcp", ["bpp", "pgs"])
+@pytest.mark.parametrize("lcp", ["bpp", "pgs", "auto"])
 def test_engines_agree_with_full_history(lcp):
     system, road = _texture_case()
     runs = {
@@ -193,7 +193,7 @@ def test_engines_agree_with_full_history(lcp):
 
 
 @pytest.mark.parametrize("engine", ["recursive", "direct", "table"])
-@pytest.mark.parametrize("lcp", ["bpp", "pgs"])
+@pytest.mark.parametrize("lcp", ["bpp", "pgs", "auto"])
 def test_kernels_equal_numpy_twins(monkeypatch, engine, lcp):
     system, road = _texture_case(spin=25.0)
     kw = dict(duration=0.006, dt=1e-4, engine=engine, lcp=lcp, chunk=17)

@@ -19,11 +19,11 @@ def _pmatrix(rng, n, skew=0.5, dominant=False):
 
 
 @pytest.mark.parametrize("seed", range(6))
-@pytest.mark.parametrize("method", ["bpp", "pgs"])
+@pytest.mark.parametrize("method", ["bpp", "pgs", "auto"])
 def test_lcp_matches_enumeration(contact_kernels, seed, method):
     rng = np.random.default_rng(seed)
     n = 9
-    C = _pmatrix(rng, n, dominant=(method == "pgs"))
+    C = _pmatrix(rng, n, dominant=(method != "bpp"))
     q = rng.normal(size=n)
     ref = lcp_brute_force(C, q)
     sol = solve_lcp(C, q, method=method, tol=1e-13)
@@ -51,7 +51,7 @@ def test_bpp_warm_start_converges_in_one_iteration(contact_kernels):
     np.testing.assert_allclose(warm.f, cold.f, rtol=1e-6, err_msg="warm vs cold start")
 
 
-@pytest.mark.parametrize("method", [K.BPP, K.PGS])
+@pytest.mark.parametrize("method", [K.BPP, K.PGS, K.AUTO])
 def test_lcp_kernel_equals_numpy_twin(contact_kernels, method):
     rng = np.random.default_rng(11)
     for trial in range(5):
@@ -73,7 +73,7 @@ def test_lcp_kernel_equals_numpy_twin(contact_kernels, method):
                 w,
                 act,
                 np.zeros(n, np.int64),
-                np.array([-1, 0]),
+                np.array([-1, 0, 0, 0, 0]),
                 np.zeros((n, n)),
                 1e-13,
                 500,
@@ -107,3 +107,38 @@ def test_lcp_bad_input():
         solve_lcp(np.array([[1.0, 2.0], [0.0, 1.0]]), np.ones(2), method="pgs")
     with pytest.raises(ValueError, match="unknown LCP method"):
         solve_lcp(np.eye(2), np.ones(2), method="nnls")
+
+
+def test_auto_switches_between_pivoting_and_pgs(contact_kernels):
+    """AUTO pivots while the set holds, hands over to PGS when many nodes change, and
+    returns to pivoting once the set has held; kernel and twin agree step by step and
+    with a fresh pivoting solve."""
+    rng = np.random.default_rng(8)
+    n = 40
+    C = _pmatrix(rng, n, dominant=True)
+    d = np.diag(C).copy()
+    base = -np.abs(rng.normal(size=n))  # all in contact
+    qs = [base + 1e-6 * rng.normal(size=n) for _ in range(5)]
+    qs += [rng.normal(size=n) for _ in range(5)]  # many changes each step
+    qs += [base] * (K.AUTO_REFRESH_STEPS + K.AUTO_STABLE_STEPS)
+    states = []
+    warm = solve_lcp(C, qs[0], method="bpp").f  # the time loop starts from a static solution
+    for fn in (K._lcp, lcp_ref):
+        f = warm.copy()
+        act = f > 0
+        cidx, cn, cinv = np.zeros(n, np.int64), np.array([-1, 0, 0, 0, 0]), np.zeros((n, n))
+        modes, forces = [], []
+        for q in qs:
+            w = np.empty(n)
+            it, res = fn(K.AUTO, C, d, q, f, w, act, cidx, cn, cinv, 1e-13, 5000)
+            assert it > 0
+            modes.append(int(cn[3]))
+            forces.append(f.copy())
+        states.append((modes, np.array(forces)))
+    (m1, f1), (m2, f2) = states
+    assert m1 == m2, "kernel and twin switch at the same steps"
+    np.testing.assert_allclose(f1, f2, rtol=0, atol=1e-11 * np.abs(f2).max())
+    assert m1[:5] == [0] * 5 and 1 in m1[5:10] and m1[-1] == 0, m1
+    for q, f in zip(qs[::7], f1[::7], strict=True):
+        ref = solve_lcp(C, q, method="bpp", tol=1e-13).f
+        np.testing.assert_allclose(f, ref, rtol=0, atol=1e-9 * max(np.abs(ref).max(), 1e-300))

@@ -18,6 +18,9 @@ _LAZY = {
     "RollingTyre": "contactsim.rolling",
     "UnstablePoleError": "contactsim.rolling",
     "campbell": "contactsim.rolling",
+    "simulate": "contactsim.contact",
+    "ContactSolveError": "contactsim.contact",
+    "SimulationResult": "contactsim.results",
 }
 
 __all__ = sorted(_LAZY) + ["__version__"]

@@ -12,7 +12,11 @@ Shared conventions of the engine kernels (CONVENTIONS section 5), for output row
   compliance is diagonal (``ct_diag``, ``ctd`` its diagonal).
 - ``gap = b + ubar - h_n + C (f - f0)`` with ``b = z_static - road_z``, ``C = C_s + C_tread``;
   the LCP is ``gap = q + C f >= 0, f >= 0, f gap = 0`` with ``q = b + ubar - h_n - C f0``.
-- ``method``: 0 principal pivoting (block, Judice-Pires safeguard), 1 projected Gauss-Seidel.
+- ``method``: 0 principal pivoting (block, Judice-Pires safeguard), 1 projected Gauss-Seidel,
+  2 auto (pivoting with rank-one updates of a cached inverse while the contact set changes
+  by a few nodes, Gauss-Seidel while it changes a lot).
+- LCP state ``cn = [cache size, rank-one updates, stable steps, mode (0 bpp, 1 pgs), steps
+  since the last fresh inverse]``.
 - Return value: 0 when all rows were computed, else the row at which the LCP failed.
   ``progress[0]`` holds the last completed row at every moment.
 """
@@ -28,6 +32,15 @@ from .._config import NJIT_FLAGS
 
 BPP = 0
 PGS = 1
+#: principal pivoting while the contact set changes little, projected Gauss-Seidel while it
+#: changes a lot (needs a diagonally dominant C)
+AUTO = 2
+#: AUTO: most index changes per pivoting iteration done by rank-one updates
+AUTO_MAX_CHANGES = 4
+#: AUTO: steps between two fresh inverses (an O(n^3) refresh is amortised over them)
+AUTO_REFRESH_STEPS = 200
+#: AUTO: steps with an unchanged contact set before PGS hands back to pivoting
+AUTO_STABLE_STEPS = 10
 
 
 @njit(**NJIT_FLAGS)
@@ -59,6 +72,7 @@ def _cache_full(C, act, cidx, cn, cinv):
         cinv[:na, :na] = np.linalg.inv(sub)
     cn[0] = na
     cn[1] = 0
+    cn[4] = 0
 
 
 @njit(**NJIT_FLAGS)
@@ -127,14 +141,16 @@ MAX_UPDATES = 64
 
 
 @njit(**NJIT_FLAGS)
-def _cache_sync(C, act, cidx, cn, cinv, pos):
+def _cache_sync(C, act, cidx, cn, cinv, pos, auto):
     """Make the cache hold the inverse for ``act``: rank-one updates when few indices
-    changed, a fresh inverse otherwise."""
+    changed, a fresh inverse otherwise. With ``auto``, refuse (return False, cache
+    untouched) when more than AUTO_MAX_CHANGES indices changed or a fresh inverse is due
+    less than AUTO_REFRESH_STEPS steps after the last one."""
     n = act.size
     k = cn[0]
     if k < 0:
         _cache_full(C, act, cidx, cn, cinv)
-        return
+        return True
     for i in range(n):
         pos[i] = -1
     for a in range(k):
@@ -151,13 +167,18 @@ def _cache_sync(C, act, cidx, cn, cinv, pos):
             nrem += 1
     nchg = nrem + nadd
     if nchg == 0:
-        return
-    limit = na // 8
-    if limit < 4:
-        limit = 4
+        return True
+    if auto:
+        limit = AUTO_MAX_CHANGES
+    else:
+        limit = na // 8
+        if limit < 4:
+            limit = 4
     if nchg > limit or cn[1] + nchg > MAX_UPDATES:
+        if auto and (nchg > limit or cn[4] < AUTO_REFRESH_STEPS):
+            return False
         _cache_full(C, act, cidx, cn, cinv)
-        return
+        return True
     # removals (scan the cache from the end so positions stay valid)
     a = cn[0] - 1
     while a >= 0:
@@ -168,17 +189,18 @@ def _cache_sync(C, act, cidx, cn, cinv, pos):
         if act[i] and pos[i] < 0:
             if not _cache_add(C, cidx, cn, cinv, i):
                 _cache_full(C, act, cidx, cn, cinv)
-                return
+                return True
+    return True
 
 
 @njit(**NJIT_FLAGS)
-def _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, auto=False):
     """Block principal pivoting with Murty's single-pivot safeguard (finite for P-matrices).
 
     ``act`` (bool, in/out) is the warm-start active set; ``cidx``/``cn``/``cinv`` cache the
     inverse of the last principal submatrix (``cn = [size, updates]``, size -1: empty),
     kept current by rank-one updates. Returns ``(iterations, residual)``; iterations < 0
-    when the cap was reached.
+    when the cap was reached, 0 when ``auto`` refused a costly cache refresh (gave up).
     """
     n = q.size
     scale = 0.0
@@ -193,7 +215,8 @@ def _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     best = n + 1
     tries = 3
     for it in range(1, max_iter + 1):
-        _cache_sync(C, act, cidx, cn, cinv, pos)
+        if not _cache_sync(C, act, cidx, cn, cinv, pos, auto):
+            return 0, 0.0
         na = cn[0]
         for i in range(n):
             f[i] = 0.0
@@ -286,12 +309,44 @@ def _lcp_pgs(C, cdiag, q, f, w, tol, max_iter):
 
 @njit(**NJIT_FLAGS)
 def _lcp(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+    n = f.size
     if method == PGS:
         it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
-        for i in range(f.size):
+        for i in range(n):
             act[i] = f[i] > 0.0
         return it, res
-    return _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    if method == BPP:
+        return _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, False)
+    # AUTO
+    cn[4] += 1
+    if cn[3] == 0:
+        fsave = f.copy()
+        it, res = _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, True)
+        if it != 0:
+            return it, res
+        for i in range(n):
+            f[i] = fsave[i]
+        cn[3] = 1
+        cn[2] = 0
+        it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
+        for i in range(n):
+            act[i] = f[i] > 0.0
+        return it, res
+    it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
+    same = True
+    for i in range(n):
+        a = f[i] > 0.0
+        if a != act[i]:
+            same = False
+        act[i] = a
+    if same:
+        cn[2] += 1
+    else:
+        cn[2] = 0
+    if it > 0 and cn[2] >= AUTO_STABLE_STEPS and cn[4] >= AUTO_REFRESH_STEPS:
+        _cache_full(C, act, cidx, cn, cinv)
+        cn[3] = 0
+    return it, res
 
 
 @njit(**NJIT_FLAGS)

@@ -12,9 +12,16 @@ Two exact-to-tolerance methods, both warm-startable:
 - ``"pgs"``: projected Gauss-Seidel, the fast path when ``C`` is strictly diagonally
   dominant (a Winkler tread layer makes it so), where it converges linearly.
 
-``"auto"`` picks ``"pgs"`` for a strictly row-diagonally dominant ``C`` and ``"bpp"``
-otherwise. The residual reported is the natural residual ``max_i |min(C_ii f_i, w_i)|``,
-in the units of ``w`` (m for the contact gap).
+``"auto"`` (for a strictly row-diagonally dominant ``C``, else it is ``"bpp"``) pivots while
+the contact set changes by at most a few nodes per iteration (rank-one updates of the cached
+inverse, one mat-vec per step) and switches to Gauss-Seidel while it changes a lot (where a
+fresh O(n^3) inverse per step would cost more than a few sweeps), handing back to pivoting
+after the set has held for a few steps. Measured at 600 nodes: pivoting 1.9x faster than
+PGS on a smooth road (no set change), PGS 11x faster than pivoting with fresh inverses on a
+rough one (benchmarks/contact_loop.py).
+
+The residual reported is the natural residual ``max_i |min(C_ii f_i, w_i)|``, in the units
+of ``w`` (m for the contact gap).
 """
 
 from __future__ import annotations
@@ -68,7 +75,7 @@ def is_diagonally_dominant(C: np.ndarray) -> bool:
 def lcp_method_code(method: str, C: np.ndarray) -> tuple[int, str]:
     """Kernel code and name of ``method`` ("auto" | "bpp" | "pgs") for the matrix ``C``."""
     if method == "auto":
-        method = "pgs" if is_diagonally_dominant(C) else "bpp"
+        return (K.AUTO, "auto") if is_diagonally_dominant(C) else (K.BPP, "bpp")
     if method == "bpp":
         return K.BPP, "bpp"
     if method == "pgs":
@@ -135,7 +142,7 @@ def solve_lcp(
     w = np.empty(n)
     act = f > 0
     cidx = np.zeros(n, np.int64)
-    cn = np.array([-1, 0], np.int64)
+    cn = np.array([-1, 0, 0, 0, 0], np.int64)
     cinv = np.zeros((n, n))
     it, res = K._lcp(
         code,

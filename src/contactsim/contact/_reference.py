@@ -10,7 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import PGS
+from ._kernels import (
+    AUTO_MAX_CHANGES,
+    AUTO_REFRESH_STEPS,
+    AUTO_STABLE_STEPS,
+    BPP,
+    MAX_UPDATES,
+    PGS,
+)
 
 __all__ = [
     "lcp_bpp_ref",
@@ -27,15 +34,47 @@ def _residual(C, f, w):
     return float(np.max(np.abs(np.minimum(f * np.diag(C), w)))) if f.size else 0.0
 
 
-def lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
-    """Twin of ``_lcp_bpp``: fresh solves, no cached inverse (``cidx``, ``cn``, ``cinv``
-    are accepted and ignored)."""
+def _full_ref(act, cidx, cn):
+    idx = np.flatnonzero(act)
+    cidx[: idx.size] = idx
+    cn[0], cn[1], cn[4] = idx.size, 0, 0
+
+
+def _sync_ref(act, cidx, cn, auto):
+    """The cache bookkeeping of ``_cache_sync`` (which set is "cached", when a fresh
+    inverse is due, when AUTO gives up), without any inverse."""
+    if cn[0] < 0:
+        _full_ref(act, cidx, cn)
+        return True
+    cached = np.zeros(act.size, dtype=bool)
+    cached[cidx[: cn[0]]] = True
+    nchg = int(np.sum(act != cached))
+    if nchg == 0:
+        return True
+    limit = AUTO_MAX_CHANGES if auto else max(4, int(act.sum()) // 8)
+    if nchg > limit or cn[1] + nchg > MAX_UPDATES:
+        if auto and (nchg > limit or cn[4] < AUTO_REFRESH_STEPS):
+            return False
+        _full_ref(act, cidx, cn)
+        return True
+    idx = np.flatnonzero(act)
+    cidx[: idx.size] = idx
+    cn[0] = idx.size
+    cn[1] += nchg
+    return True
+
+
+def lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, auto=False):
+    """Twin of ``_lcp_bpp``: fresh solves, no inverse (``cinv`` is ignored; ``cidx``/``cn``
+    carry the same bookkeeping as the kernel's cache)."""
     n = q.size
     scale = np.max(np.abs(q)) if n else 0.0
     eps = tol * (scale if scale > 0 else 1.0)
     d = np.diag(C)
     best, tries = n + 1, 3
     for it in range(1, max_iter + 1):
+        if not _sync_ref(act, cidx, cn, auto):
+            return 0, 0.0
         A = np.flatnonzero(act)
         f[:] = 0.0
         if A.size:
@@ -80,12 +119,32 @@ def lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter):
 
 
 def lcp_ref(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
-    """Twin of ``_lcp``."""
+    """Twin of ``_lcp`` (including the AUTO switching between pivoting and PGS)."""
     if method == PGS:
         it, res = lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter)
         act[:] = f > 0
         return it, res
-    return lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    if method == BPP:
+        return lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, False)
+    cn[4] += 1
+    if cn[3] == 0:
+        fsave = f.copy()
+        it, res = lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, True)
+        if it != 0:
+            return it, res
+        f[:] = fsave
+        cn[3], cn[2] = 1, 0
+        it, res = lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter)
+        act[:] = f > 0
+        return it, res
+    it, res = lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter)
+    new = f > 0
+    cn[2] = cn[2] + 1 if np.array_equal(new, act) else 0
+    act[:] = new
+    if it > 0 and cn[2] >= AUTO_STABLE_STEPS and cn[4] >= AUTO_REFRESH_STEPS:
+        _full_ref(act, cidx, cn)
+        cn[3] = 0
+    return it, res
 
 
 def lcp_brute_force(C, q):

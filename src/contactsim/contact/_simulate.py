@@ -19,7 +19,7 @@ from .._config import DEFAULT_TREAD_MODULUS, DEFAULT_TREAD_THICKNESS, KMH
 from . import _kernels as K
 from ._foh import check_poles, foh_coefficients, impulse_table
 from ._grid import ContactGrid, check_road_covers, default_xi0, road_heights
-from ._lcp import LCPError, lcp_method_code, solve_lcp
+from ._lcp import lcp_method_code, solve_lcp
 from ._tread import tread_compliance
 
 __all__ = [
@@ -227,15 +227,13 @@ def static_contact(
             raise ValueError("a loaded basis must give road_z, the road plane it was loaded on")
         road_z = grid.road_z
     else:
-        if (deflection is None) == (load is None):
-            if grid.road_z is not None and deflection is None and load is None:
-                raise ValueError(
-                    "an unloaded tyre basis needs deflection= (m) or load= (N) to press it "
-                    "onto the road"
-                )
+        if deflection is None and load is None:
             raise ValueError(
-                "give exactly one of deflection= (m) or load= (N) for an unloaded basis"
+                "an unloaded tyre basis needs deflection= (m) or load= (N) to press it onto "
+                "the road (CLI: --deflection-mm or --load-n)"
             )
+        if deflection is not None and load is not None:
+            raise ValueError("give one of deflection= (m) or load= (N), not both")
         if deflection is not None:
             if not (math.isfinite(deflection) and deflection >= 0):
                 raise ValueError(f"deflection must be finite and >= 0 (m), got {deflection}")
@@ -450,7 +448,7 @@ def simulate(
     f = f_s.copy()
     act = f > 0
     cidx = np.zeros(nc, np.int64)
-    cn = np.array([-1, 0], np.int64)
+    cn = np.array([-1, 0, 0, 0, 0], np.int64)
     cinv = np.zeros((nc, nc))
     prog = np.array([0], np.int64)
     Lr, Li = np.ascontiguousarray(L.real), np.ascontiguousarray(L.imag)
@@ -581,6 +579,4 @@ def simulate(
                 progress(n - 1, nsteps)
     except KeyboardInterrupt:
         return build(int(prog[0]) + 1 if prog[0] > 0 else 1, interrupted=True)
-    except LCPError:
-        raise
     return build(nt)
