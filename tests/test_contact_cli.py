@@ -71,6 +71,12 @@ def test_simulate_cli_json_and_files(tmp_path):
     np.testing.assert_allclose(s["mean_force_N"], r.total_force.mean(), rtol=1e-12)
     assert r.params["speed_kmh"] == 60.0 and r.params["engine"] == "recursive"
     assert png.stat().st_size > 10_000
+    import contactsim.viz as viz
+
+    if hasattr(viz, "log_result"):
+        assert s["rrd"] == str(out.with_suffix(".rrd")) and out.with_suffix(".rrd").exists()
+    else:
+        assert s["rrd"] is None and "no .rrd written" in p.stderr
 
 
 def test_simulate_cli_errors(tmp_path):
@@ -86,6 +92,7 @@ def test_simulate_cli_errors(tmp_path):
         "--out",
         str(tmp_path / "x.h5"),
         "--no-progress",
+        "--no-rrd",
     )
     assert p.returncode == 2 and "too coarse" in p.stderr, p.stderr
     p = _run(
@@ -98,6 +105,7 @@ def test_simulate_cli_errors(tmp_path):
         "--out",
         str(tmp_path / "x.h5"),
         "--no-progress",
+        "--no-rrd",
     )
     assert p.returncode == 2 and "loaded basis" in p.stderr, p.stderr
 
@@ -122,6 +130,7 @@ def test_simulate_cli_ctrl_c_saves_partial_result(tmp_path):
                 "1000",
                 "--out",
                 str(out),
+                "--no-rrd",
             ],
             stdout=subprocess.PIPE,
             stderr=fe,

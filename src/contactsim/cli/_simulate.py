@@ -86,7 +86,12 @@ def register(subparsers) -> None:
         help="accept a step in which the road moves more than the contact grid spacing",
     )
     p.add_argument("--out", default="run.h5", help="result file (HDF5), default run.h5")
-    p.add_argument("--rrd", default=None, help="also write a Rerun recording (.rrd)")
+    p.add_argument(
+        "--rrd",
+        default=None,
+        help="Rerun recording (.rrd) to write (default: the --out name with .rrd)",
+    )
+    p.add_argument("--no-rrd", action="store_true", help="do not write a Rerun recording")
     p.add_argument("--plot", default=None, help="also write a quick figure (png/pdf)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -163,10 +168,22 @@ def handler(args) -> int:
     result.save(args.out)
     if args.plot:
         result.plot(args.plot)
-    if args.rrd:
-        result.log_rerun(args.rrd)
+    rrd = None
+    if not args.no_rrd:
+        from pathlib import Path
+
+        rrd = args.rrd or str(Path(args.out).with_suffix(".rrd"))
+        try:
+            result.log_rerun(rrd)
+        except ImportError as exc:
+            if args.rrd:
+                raise CLIError(f"cannot write {args.rrd}: {exc}") from exc
+            # the viewer module is optional for the default output
+            print(f"contactsim simulate: no .rrd written ({exc})", file=sys.stderr)
+            rrd = None
     summary = result.summary()
     summary["out"] = str(args.out)
+    summary["rrd"] = rrd
     if args.json:
         emit_json(summary)
     else:

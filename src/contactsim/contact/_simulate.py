@@ -378,6 +378,8 @@ def simulate(
     for name, v in (("duration", duration), ("dt", dt)):
         if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be a finite positive time in s, got {v!r}")
+    if not (isinstance(chunk, int) and chunk >= 1):
+        raise ValueError(f"chunk must be a positive number of steps, got {chunk!r}")
     nsteps = int(round(duration / dt))
     if nsteps < 1:
         raise ValueError(f"duration {duration} s is shorter than one step dt = {dt} s")
