@@ -92,3 +92,41 @@ def test_loaded_ring_sinusoid_matches_receptance(ring_loaded):
     dfc = np.linalg.solve(Hc + Ct, hhat)
     err = np.max(np.abs(dfc - dfd)) / np.max(np.abs(dfd))
     assert err < (w * dt) ** 2, f"vs continuous receptance {err:.3e} >= (w dt)^2"
+
+
+def test_steady_convective_option(ring_loaded):
+    """Beyond the paper (off by default): the steady convective load of the static
+    deformation. Undamped it is fore-aft symmetric (centroid stays at x = 0) and of order
+    Omega^2; with damping the centroid moves forward with speed."""
+
+    def run(v, **kw):
+        r = simulate(
+            ring_loaded, flat(), speed_kmh=v, duration=0.002, dt=1e-4, steady_convective=True, **kw
+        )
+        assert np.ptp(r.total_force) < 1e-9 * r.total_force[0], "steady: no transient"
+        return r
+
+    und = {v: run(v, alpha=0.0, beta=0.0) for v in (40.0, 80.0)}
+    for v, r in und.items():
+        assert abs(r.centroid[-1, 0]) < 1e-9, f"undamped centroid at {v} km/h"
+    deficit = {v: ring_loaded.load_N - r.total_force[-1] for v, r in und.items()}
+    np.testing.assert_allclose(
+        deficit[40.0] / deficit[80.0],
+        0.25,
+        rtol=0.03,
+        err_msg="undamped convective load scales with Omega^2",
+    )
+    x = [run(v).centroid[-1, 0] for v in (40.0, 80.0, 120.0)]
+    assert 0 < x[0] < x[1] < x[2], f"damped: centroid moves forward with speed, got {x}"
+    r0 = run(0.0)
+    np.testing.assert_allclose(r0.node_force[-1], r0.f0, rtol=0, atol=1e-9 * r0.f0.max())
+    from contactsim.rolling import RollingModel
+
+    with pytest.raises(ValueError, match="needs the ModalBasis"):
+        simulate(
+            RollingModel.from_basis(ring_loaded, nodes="contact"),
+            flat(),
+            speed_kmh=50.0,
+            duration=0.001,
+            steady_convective=True,
+        )

@@ -85,6 +85,12 @@ def register(subparsers) -> None:
         action="store_true",
         help="accept a step in which the road moves more than the contact grid spacing",
     )
+    p.add_argument(
+        "--steady-convective",
+        action="store_true",
+        help="add the steady convective load of the static deformation (beyond the paper; "
+        "moves the pressure centroid forward with damping); needs a basis",
+    )
     p.add_argument("--out", default="run.h5", help="result file (HDF5), default run.h5")
     p.add_argument(
         "--rrd",
@@ -112,7 +118,7 @@ def handler(args) -> int:
     kw = tyre_kwargs(args)
     if args.rolling_radius is not None:
         kw["rolling_radius"] = args.rolling_radius
-    system = contact_system(tyre, args.speed_kmh, **kw)
+    system = contact_system(tyre, args.speed_kmh, steady_convective=args.steady_convective, **kw)
     system.name = system.name or str(args.tyre)
     press = {}
     if system.grid.is_loaded:

@@ -14,27 +14,36 @@ __all__ = ["foh_coefficients", "lag_weights", "impulse_table", "check_poles"]
 _SERIES_TERMS = 14
 
 
-def check_poles(poles: np.ndarray, *, what: str = "system") -> np.ndarray:
-    """Return ``poles`` as complex128 after checking that none is unstable.
+def check_poles(
+    poles: np.ndarray, *, what: str = "system", unstable_tol: float = 1e-10
+) -> np.ndarray:
+    """Return ``poles`` as complex128 after checking that none is unstable
+    (``Re(s) > unstable_tol |s|``; undamped poles on the imaginary axis are accepted).
 
     Raises
     ------
     ValueError
-        When a pole has ``Re(s) >= 0`` (a growing or undamped Green's function), naming the
-        worst pole in 1/s and Hz, or when a pole is NaN/Inf.
+        When a pole has ``Re(s) > unstable_tol |s|`` (a growing Green's function), naming the
+        worst pole in 1/s and Hz, when a pole is 0, or when a pole is NaN/Inf.
     """
     s = np.ascontiguousarray(poles, dtype=np.complex128).ravel()
     if s.size == 0:
         raise ValueError(f"{what} has no poles: nothing to simulate")
     if not np.all(np.isfinite(s)):
         raise ValueError(f"{what} has NaN/Inf poles; rebuild the model")
-    if np.any(s.real >= 0.0):
-        i = int(np.argmax(s.real))
+    unstable = s.real > unstable_tol * np.abs(s)
+    if np.any(unstable):
+        i = int(np.argmax(np.where(unstable, s.real, -np.inf)))
         raise ValueError(
-            f"{what} has {int(np.sum(s.real >= 0))} unstable pole(s): worst "
+            f"{what} has {int(np.sum(unstable))} unstable pole(s): worst "
             f"s = {s[i].real:.4g} {s[i].imag:+.4g}j 1/s ({abs(s[i].imag) / (2 * np.pi):.4g} Hz) "
-            "has Re(s) >= 0, so its Green's function grows; lower the speed, add damping "
+            "has Re(s) > 0, so its Green's function grows; lower the speed, add damping "
             "(alpha, beta) or check the basis (skew_symmetrize=True removes spurious ones)"
+        )
+    if np.any(s == 0):
+        raise ValueError(
+            f"{what} has a pole at s = 0 (a rigid-body or zero-stiffness mode): its static "
+            "compliance is infinite; fix the rim or drop the mode"
         )
     return s
 

@@ -70,6 +70,9 @@ class ContactSystem:
         Angular speed Omega, rad/s.
     name, provenance : str
         Labels carried into the result.
+    u_offset : (nc,) array, optional
+        Constant vertical displacement of the contact nodes added to the gap, m (the steady
+        convective response, :mod:`contactsim.contact._convective`).
     """
 
     poles: np.ndarray
@@ -81,6 +84,7 @@ class ContactSystem:
     name: str = ""
     provenance: str = ""
     info: dict = field(default_factory=dict)
+    u_offset: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.poles = check_poles(self.poles, what=f"tyre {self.name!r}")
@@ -98,6 +102,10 @@ class ContactSystem:
         self.spin = float(self.spin)
         if not (math.isfinite(self.speed) and self.speed >= 0):
             raise ValueError(f"speed must be finite and >= 0 (m/s), got {self.speed}")
+        if self.u_offset is not None:
+            self.u_offset = np.ascontiguousarray(self.u_offset, dtype=float).ravel()
+            if self.u_offset.shape != (nc,) or not np.all(np.isfinite(self.u_offset)):
+                raise ValueError(f"u_offset must be ({nc},) finite m, got {self.u_offset.shape}")
 
 
 def _import_rolling():
@@ -113,14 +121,21 @@ def _import_rolling():
     return rolling
 
 
-def contact_system(tyre, speed_kmh: float | None = None, **tyre_kw) -> ContactSystem:
+def contact_system(
+    tyre, speed_kmh: float | None = None, *, steady_convective: bool = False, **tyre_kw
+) -> ContactSystem:
     """The :class:`ContactSystem` of ``tyre`` at ``speed_kmh`` (km/h).
 
     ``tyre`` is a ``ContactSystem``, a ``RollingTyre`` (its speed is used), a
     ``RollingModel`` or ``ModalBasis`` (``speed_kmh`` required), or a tyre spec string
     resolved by ``contactsim.tyres.resolve`` ("builtin:ring", a file path, ...).
     ``tyre_kw`` go to ``RollingTyre.from_speed`` (alpha 1/s, beta s, damping_form, ...).
+    ``steady_convective=True`` adds the steady convective response of the static
+    deformation (beyond the paper, :mod:`contactsim.contact._convective`); it needs the
+    ModalBasis (a basis or a spec that resolves to one).
     """
+    if steady_convective:
+        return _convective_system(tyre, speed_kmh, **tyre_kw)
     if isinstance(tyre, ContactSystem):
         if speed_kmh is not None and abs(speed_kmh * KMH - tyre.speed) > 1e-9 * max(
             1.0, tyre.speed
@@ -179,6 +194,29 @@ def contact_system(tyre, speed_kmh: float | None = None, **tyre_kw) -> ContactSy
     )
 
 
+def _convective_system(tyre, speed_kmh, **tyre_kw) -> ContactSystem:
+    from ..basis import ModalBasis
+    from ._convective import steady_convective_displacement
+
+    if isinstance(tyre, str):
+        from ..tyres import resolve
+
+        tyre = resolve(tyre)
+    if not isinstance(tyre, ModalBasis):
+        raise ValueError(
+            "steady_convective=True needs the ModalBasis (nodes, nodes_ref, mass, lines), "
+            f"not a {type(tyre).__name__}: pass the basis or its spec"
+        )
+    if speed_kmh is None:
+        raise ValueError("speed_kmh (km/h) is required to roll a basis")
+    rolling = _import_rolling()
+    model = rolling.RollingModel.from_basis(tyre, nodes="contact")
+    rt = rolling.RollingTyre.from_speed(model, speed_kmh, **tyre_kw)
+    system = contact_system(rt)
+    system.u_offset = steady_convective_displacement(tyre, rt, system.grid.node_ids)
+    return system
+
+
 def static_compliance(system: ContactSystem) -> np.ndarray:
     """Steady-rolling static compliance of the contact nodes, ``-2 Re(L diag(1/s) R)``, m/N."""
     return -2.0 * np.real((system.L / system.poles) @ system.R)
@@ -216,7 +254,8 @@ def static_contact(
     """
     grid = system.grid
     Cfull = static_compliance(system) + C_tread
-    first_touch = float(np.min(grid.z_static - h0))
+    z = grid.z_static if system.u_offset is None else grid.z_static + system.u_offset
+    first_touch = float(np.min(z - h0))
     if grid.is_loaded:
         if deflection is not None or load is not None:
             raise ValueError(
@@ -241,8 +280,10 @@ def static_contact(
         else:
             if not (math.isfinite(load) and load > 0):
                 raise ValueError(f"load must be finite and > 0 (N), got {load}")
-            road_z = _road_for_load(Cfull, grid, h0, float(load), first_touch, lcp, tol, max_iter)
-    b = grid.z_static - road_z
+            road_z = _road_for_load(
+                Cfull, z, grid.f0, h0, float(load), first_touch, lcp, tol, max_iter
+            )
+    b = z - road_z
     sol = _static_solve(Cfull, b, h0, grid.f0, lcp, tol, max_iter)
     return (
         sol.f,
@@ -251,11 +292,11 @@ def static_contact(
     )
 
 
-def _road_for_load(Cfull, grid, h0, load, first_touch, lcp, tol, max_iter):
+def _road_for_load(Cfull, z, f0, h0, load, first_touch, lcp, tol, max_iter):
     from scipy.optimize import brentq
 
     def excess(road_z):
-        sol = _static_solve(Cfull, grid.z_static - road_z, h0, grid.f0, lcp, tol, max_iter)
+        sol = _static_solve(Cfull, z - road_z, h0, f0, lcp, tol, max_iter)
         return float(sol.f.sum()) - load
 
     d = 1e-4
@@ -307,6 +348,7 @@ def simulate(
     allow_coarse_dt: bool = False,
     chunk: int = 500,
     progress: Callable[[int, int], None] | None = None,
+    steady_convective: bool = False,
     **tyre_kw,
 ):
     """Roll a tyre over a road and solve the contact at every time step.
@@ -356,6 +398,10 @@ def simulate(
         Steps per compiled call (road heights are sampled per chunk: bounded memory).
     progress : callable(done, total), optional
         Called after each chunk with the number of steps done and the total.
+    steady_convective : bool
+        Add the steady convective load of the static deformation (beyond the paper; off by
+        default): with damping it moves the pressure centroid forward even on a flat road.
+        Needs a ModalBasis (or a spec resolving to one).
     **tyre_kw
         Options for building a ``RollingTyre`` (alpha 1/s, beta s, damping_form, ...).
 
@@ -383,7 +429,7 @@ def simulate(
     nsteps = int(round(duration / dt))
     if nsteps < 1:
         raise ValueError(f"duration {duration} s is shorter than one step dt = {dt} s")
-    system = contact_system(tyre, speed_kmh, **tyre_kw)
+    system = contact_system(tyre, speed_kmh, steady_convective=steady_convective, **tyre_kw)
     road = _as_road(road)
     grid = system.grid
     nc, m = grid.nc, system.poles.size
@@ -436,7 +482,8 @@ def simulate(
         )
     code, method_name = lcp_method_code(lcp, C)
     max_iter = lcp_max_iter or (2 * nc + 50 if code == K.BPP else 100 * nc + 1000)
-    b = np.ascontiguousarray(grid.z_static - road_z)
+    u_off = np.zeros(nc) if system.u_offset is None else system.u_offset
+    b = np.ascontiguousarray(grid.z_static + u_off - road_z)
     Cf0 = C @ f0
 
     nt = nsteps + 1
@@ -537,6 +584,7 @@ def simulate(
         "n_contact": int(nc),
         "loaded_basis": bool(grid.is_loaded),
         "allow_coarse_dt": bool(allow_coarse_dt),
+        "steady_convective": system.u_offset is not None,
     }
 
     def build(n_rows: int, interrupted: bool = False):
@@ -546,7 +594,7 @@ def simulate(
         return SimulationResult.from_arrays(
             t=t[:n_rows],
             node_force=F[:n_rows],
-            node_disp=U[:n_rows],
+            node_disp=U[:n_rows] + u_off,
             residual=RES[:n_rows],
             iterations=IT[:n_rows],
             node_xy=grid.xy,
@@ -554,7 +602,7 @@ def simulate(
             node_area=grid.area,
             node_ids=grid.node_ids,
             f0=f0,
-            static_disp=u_s,
+            static_disp=u_s + u_off,
             params=dict(params),
         )
 
