@@ -118,7 +118,12 @@ def handler(args) -> int:
     kw = tyre_kwargs(args)
     if args.rolling_radius is not None:
         kw["rolling_radius"] = args.rolling_radius
-    system = contact_system(tyre, args.speed_kmh, steady_convective=args.steady_convective, **kw)
+    try:
+        system = contact_system(
+            tyre, args.speed_kmh, steady_convective=args.steady_convective, **kw
+        )
+    except RuntimeError as exc:  # e.g. rolling.UnstablePoleError at a high speed
+        raise CLIError(str(exc)) from exc
     system.name = system.name or str(args.tyre)
     press = {}
     if system.grid.is_loaded:
