@@ -130,3 +130,27 @@ def test_steady_convective_option(ring_loaded):
             duration=0.001,
             steady_convective=True,
         )
+
+
+def test_sampled_road_coverage_and_engines_on_the_ring(ring_loaded):
+    from contactsim.roads import Road
+
+    rng = np.random.default_rng(0)
+    road = Road(
+        np.convolve(rng.normal(size=2000), np.ones(6) / 6, "same") * 2e-4, 1e-3, name="sampled"
+    )
+    with pytest.raises(ValueError, match="too short"):
+        simulate(ring_loaded, road, speed_kmh=80.0, duration=0.2, dt=1e-4)
+    runs = [
+        simulate(ring_loaded, road, speed_kmh=80.0, duration=0.02, dt=1e-4, engine=e)
+        for e in ("recursive", "direct", "table")
+    ]
+    assert runs[0].params["xi0"] == pytest.approx(-np.min(runs[0].node_xy[:, 0]))
+    for r in runs[1:]:
+        np.testing.assert_allclose(
+            r.node_force,
+            runs[0].node_force,
+            rtol=0,
+            atol=1e-9 * runs[0].node_force.max(),
+            err_msg=f"{r.params['engine']} vs recursive on the ring",
+        )
