@@ -9,8 +9,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from contactsim.results import SimulationResult
+
+# compile the kernels once in-process: the subprocesses then load them from the cache
+pytestmark = pytest.mark.usefixtures("contact_kernels")
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
