@@ -42,6 +42,7 @@ from contactsim.contact._lcp import lcp_method_code  # noqa: E402
 from contactsim.contact._synthetic import synthetic_system  # noqa: E402
 
 SPIN = 70.0  # rad/s: ~76 km/h on the 0.3 m synthetic tread
+TABLE_BYTES = 1.5 * 1024**3  # largest Green's function table built for timing
 
 
 _SYSTEMS: dict = {}
@@ -282,7 +283,10 @@ def main(argv=None):
             t_rec, iters = s.time_recursive(nrec, h, repeats=2)
             K200 = 200
             ntab = 20 if s.nc <= 600 else 5
-            t_tab = s.time_table(K200, ntab, h)
+            # a table larger than TABLE_BYTES is timed at a shorter history and scaled
+            # linearly in K (its cost is K nc^2 multiply-adds)
+            k_meas = int(min(K200, max(10, TABLE_BYTES // (8 * s.nc**2) - 1)))
+            t_tab = s.time_table(k_meas, ntab, h) * (K200 / k_meas)
             ndir = 3 if s.nc * s.m <= 120_000 else 1
             t_dir = s.time_direct(K200, ndir, h)
             t_blas = s.time_blas()
@@ -376,7 +380,8 @@ def main(argv=None):
         "truncated_table": trunc,
         "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
         "note": "table/direct at the 1 % history extrapolated linearly in K from K = 50 "
-        "and 200 (their cost is linear in K); synthetic systems, not a tyre",
+        "and 200 (their cost is linear in K); tables over 1.5 GiB timed at a shorter K and "
+        "scaled; synthetic systems, not a tyre",
     }
     if args.json:
         print(json.dumps(out, indent=1))
