@@ -617,9 +617,9 @@ def simulate(
                 raise ContactSolveError(
                     f"contact LCP ({method_name}) failed at step {status} (t = "
                     f"{status * dt:.6g} s): residual {RES[status]:.3e} m after "
-                    f"{abs(int(IT[status]))} iterations (tol {lcp_tol:g} relative); the "
-                    f"{status} steps before it are in this error's .result. Try lcp='bpp', a "
-                    "larger lcp_max_iter or a looser lcp_tol",
+                    f"{abs(int(IT[status]))} iterations (tol {lcp_tol:g} relative); the static "
+                    f"start and the {status - 1} steps after it are in this error's .result. "
+                    "Try lcp='bpp', a larger lcp_max_iter or a looser lcp_tol",
                     step=int(status),
                     residual=float(RES[status]),
                     result=part,
