@@ -8,10 +8,15 @@ Shared conventions of the engine kernels (CONVENTIONS section 5), for output row
 ``n0 <= n < n1`` (row 0 is the static start and is not computed here):
 
 - ``ubar``: displacement (m, +z up) at step n from everything but the unknown force of step
-  n; then ``u_n = ubar + C_s df_n``.
+  n; then ``u_n = ubar + C_s df_n``, evaluated as ``gap - b + h - C_tread df`` when the tread
+  compliance is diagonal (``ct_diag``, ``ctd`` its diagonal).
 - ``gap = b + ubar - h_n + C (f - f0)`` with ``b = z_static - road_z``, ``C = C_s + C_tread``;
   the LCP is ``gap = q + C f >= 0, f >= 0, f gap = 0`` with ``q = b + ubar - h_n - C f0``.
-- ``method``: 0 principal pivoting (block, Judice-Pires safeguard), 1 projected Gauss-Seidel.
+- ``method``: 0 principal pivoting (block, Judice-Pires safeguard), 1 projected Gauss-Seidel,
+  2 auto (pivoting with rank-one updates of a cached inverse while the contact set changes
+  by a few nodes, Gauss-Seidel while it changes a lot).
+- LCP state ``cn = [cache size, rank-one updates, stable steps, mode (0 bpp, 1 pgs), steps
+  since the last fresh inverse]``.
 - Return value: 0 when all rows were computed, else the row at which the LCP failed.
   ``progress[0]`` holds the last completed row at every moment.
 """
@@ -27,13 +32,22 @@ from .._config import NJIT_FLAGS
 
 BPP = 0
 PGS = 1
+#: principal pivoting while the contact set changes little, projected Gauss-Seidel while it
+#: changes a lot (needs a diagonally dominant C)
+AUTO = 2
+#: AUTO: most index changes per pivoting iteration done by rank-one updates
+AUTO_MAX_CHANGES = 4
+#: AUTO: steps between two fresh inverses (an O(n^3) refresh is amortised over them)
+AUTO_REFRESH_STEPS = 200
+#: AUTO: steps with an unchanged contact set before PGS hands back to pivoting
+AUTO_STABLE_STEPS = 10
 
 
 @njit(**NJIT_FLAGS)
-def _natural_residual(C, f, w):
+def _natural_residual(cdiag, f, w):
     res = 0.0
     for i in range(f.size):
-        v = f[i] * C[i, i]
+        v = f[i] * cdiag[i]
         if w[i] < v:
             v = w[i]
         if abs(v) > res:
@@ -42,12 +56,151 @@ def _natural_residual(C, f, w):
 
 
 @njit(**NJIT_FLAGS)
-def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def _cache_full(C, act, cidx, cn, cinv):
+    """Cache the inverse of the principal submatrix of the active set ``act``."""
+    n = act.size
+    na = 0
+    for i in range(n):
+        if act[i]:
+            cidx[na] = i
+            na += 1
+    if na > 0:
+        sub = np.empty((na, na))
+        for a in range(na):
+            for c in range(na):
+                sub[a, c] = C[cidx[a], cidx[c]]
+        cinv[:na, :na] = np.linalg.inv(sub)
+    cn[0] = na
+    cn[1] = 0
+    cn[4] = 0
+
+
+@njit(**NJIT_FLAGS)
+def _cache_remove(cidx, cn, cinv, p):
+    """Drop cache position p: swap it last, then the Schur-complement downdate, O(k^2)."""
+    k = cn[0]
+    last = k - 1
+    if p != last:
+        for a in range(k):
+            t = cinv[a, p]
+            cinv[a, p] = cinv[a, last]
+            cinv[a, last] = t
+        for c in range(k):
+            t = cinv[p, c]
+            cinv[p, c] = cinv[last, c]
+            cinv[last, c] = t
+        t2 = cidx[p]
+        cidx[p] = cidx[last]
+        cidx[last] = t2
+    piv = cinv[last, last]
+    for a in range(last):
+        fa = cinv[a, last] / piv
+        for c in range(last):
+            cinv[a, c] -= fa * cinv[last, c]
+    cn[0] = last
+    cn[1] += 1
+
+
+@njit(**NJIT_FLAGS)
+def _cache_add(C, cidx, cn, cinv, j):
+    """Append index j: bordered inverse, O(k^2). Returns False if the pivot is unsafe."""
+    k = cn[0]
+    x = np.zeros(k)
+    y = np.zeros(k)
+    for a in range(k):
+        acc = 0.0
+        for c in range(k):
+            acc += cinv[a, c] * C[cidx[c], j]
+        x[a] = acc
+    for c in range(k):
+        acc = 0.0
+        for a in range(k):
+            acc += C[j, cidx[a]] * cinv[a, c]
+        y[c] = acc
+    schur = C[j, j]
+    for a in range(k):
+        schur -= C[j, cidx[a]] * x[a]
+    if not schur > 1e-12 * abs(C[j, j]):
+        return False
+    for a in range(k):
+        xa = x[a] / schur
+        for c in range(k):
+            cinv[a, c] += xa * y[c]
+        cinv[a, k] = -xa
+    for c in range(k):
+        cinv[k, c] = -y[c] / schur
+    cinv[k, k] = 1.0 / schur
+    cidx[k] = j
+    cn[0] = k + 1
+    cn[1] += 1
+    return True
+
+
+#: rank-one updates of the cached inverse before it is refreshed from scratch
+MAX_UPDATES = 64
+
+
+@njit(**NJIT_FLAGS)
+def _cache_sync(C, act, cidx, cn, cinv, pos, auto):
+    """Make the cache hold the inverse for ``act``: rank-one updates when few indices
+    changed, a fresh inverse otherwise. With ``auto``, refuse (return False, cache
+    untouched) when more than AUTO_MAX_CHANGES indices changed or a fresh inverse is due
+    less than AUTO_REFRESH_STEPS steps after the last one."""
+    n = act.size
+    k = cn[0]
+    if k < 0:
+        _cache_full(C, act, cidx, cn, cinv)
+        return True
+    for i in range(n):
+        pos[i] = -1
+    for a in range(k):
+        pos[cidx[a]] = a
+    nrem = 0
+    nadd = 0
+    na = 0
+    for i in range(n):
+        if act[i]:
+            na += 1
+            if pos[i] < 0:
+                nadd += 1
+        elif pos[i] >= 0:
+            nrem += 1
+    nchg = nrem + nadd
+    if nchg == 0:
+        return True
+    if auto:
+        limit = AUTO_MAX_CHANGES
+    else:
+        limit = na // 8
+        if limit < 4:
+            limit = 4
+    if nchg > limit or cn[1] + nchg > MAX_UPDATES:
+        if auto and (nchg > limit or cn[4] < AUTO_REFRESH_STEPS):
+            return False
+        _cache_full(C, act, cidx, cn, cinv)
+        return True
+    # removals (scan the cache from the end so positions stay valid)
+    a = cn[0] - 1
+    while a >= 0:
+        if not act[cidx[a]]:
+            _cache_remove(cidx, cn, cinv, a)
+        a -= 1
+    for i in range(n):
+        if act[i] and pos[i] < 0:
+            if not _cache_add(C, cidx, cn, cinv, i):
+                _cache_full(C, act, cidx, cn, cinv)
+                return True
+    return True
+
+
+@njit(**NJIT_FLAGS)
+def _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, auto=False):
     """Block principal pivoting with Murty's single-pivot safeguard (finite for P-matrices).
 
     ``act`` (bool, in/out) is the warm-start active set; ``cidx``/``cn``/``cinv`` cache the
-    inverse of the last principal submatrix used. Returns ``(iterations, residual)``;
-    iterations < 0 when the cap was reached.
+    inverse of the last principal submatrix (``cn = [size, updates]``, size -1: empty),
+    kept current by rank-one updates. Returns ``(iterations, residual)``; iterations < 0
+    when the cap was reached, 0 when ``auto`` refused a costly cache refresh (gave up).
     """
     n = q.size
     scale = 0.0
@@ -57,55 +210,43 @@ def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
     if scale == 0.0:
         scale = 1.0
     eps = tol * scale
-    idx = np.empty(n, np.int64)
+    pos = np.empty(n, np.int64)
+    qa = np.empty(n)
     best = n + 1
     tries = 3
     for it in range(1, max_iter + 1):
-        na = 0
-        for i in range(n):
-            if act[i]:
-                idx[na] = i
-                na += 1
-        same = cn[0] == na
-        if same:
-            for a in range(na):
-                if cidx[a] != idx[a]:
-                    same = False
-                    break
-        if (not same) and na > 0:
-            sub = np.empty((na, na))
-            for a in range(na):
-                for c in range(na):
-                    sub[a, c] = C[idx[a], idx[c]]
-            cinv[:na, :na] = np.linalg.inv(sub)
-            for a in range(na):
-                cidx[a] = idx[a]
-            cn[0] = na
+        if not _cache_sync(C, act, cidx, cn, cinv, pos, auto):
+            return 0, 0.0
+        na = cn[0]
         for i in range(n):
             f[i] = 0.0
+        for c in range(na):
+            qa[c] = q[cidx[c]]  # gather once: the mat-vec below then vectorises
         for a in range(na):
             acc = 0.0
             for c in range(na):
-                acc += cinv[a, c] * q[idx[c]]
-            f[idx[a]] = -acc
+                acc += cinv[a, c] * qa[c]
+            f[cidx[a]] = -acc
         nviol = 0
         last = -1
         for i in range(n):
             if act[i]:
                 w[i] = 0.0
-                if f[i] * C[i, i] < -eps:
+                if f[i] * cdiag[i] < -eps:
                     nviol += 1
-                    last = i
+                    if i > last:
+                        last = i
             else:
                 acc = q[i]
                 for a in range(na):
-                    acc += C[i, idx[a]] * f[idx[a]]
+                    acc += C[i, cidx[a]] * f[cidx[a]]
                 w[i] = acc
                 if acc < -eps:
                     nviol += 1
-                    last = i
+                    if i > last:
+                        last = i
         if nviol == 0:
-            return it, _natural_residual(C, f, w)
+            return it, _natural_residual(cdiag, f, w)
         if nviol < best or tries > 0:
             if nviol < best:
                 best = nviol
@@ -114,17 +255,17 @@ def _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
                 tries -= 1
             for i in range(n):
                 if act[i]:
-                    if f[i] * C[i, i] < -eps:
+                    if f[i] * cdiag[i] < -eps:
                         act[i] = False
                 elif w[i] < -eps:
                     act[i] = True
         else:
             act[last] = not act[last]
-    return -max_iter, _natural_residual(C, f, w)
+    return -max_iter, _natural_residual(cdiag, f, w)
 
 
 @njit(**NJIT_FLAGS)
-def _lcp_pgs(C, q, f, w, tol, max_iter):
+def _lcp_pgs(C, cdiag, q, f, w, tol, max_iter):
     """Projected Gauss-Seidel from the warm start ``f`` (converges for diagonally dominant C).
 
     Stops when no force changes by more than ``tol * max|q|`` in gap units (m).
@@ -146,10 +287,10 @@ def _lcp_pgs(C, q, f, w, tol, max_iter):
             acc = q[i]
             for j in range(n):
                 acc += C[i, j] * f[j]
-            fn = f[i] - acc / C[i, i]
+            fn = f[i] - acc / cdiag[i]
             if fn < 0.0:
                 fn = 0.0
-            d = abs(fn - f[i]) * C[i, i]
+            d = abs(fn - f[i]) * cdiag[i]
             if d > dmax:
                 dmax = d
             f[i] = fn
@@ -160,20 +301,52 @@ def _lcp_pgs(C, q, f, w, tol, max_iter):
         for j in range(n):
             acc += C[i, j] * f[j]
         w[i] = acc
-    res = _natural_residual(C, f, w)
+    res = _natural_residual(cdiag, f, w)
     if dmax > eps:
         return -it, res
     return it, res
 
 
 @njit(**NJIT_FLAGS)
-def _lcp(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def _lcp(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+    n = f.size
     if method == PGS:
-        it, res = _lcp_pgs(C, q, f, w, tol, max_iter)
-        for i in range(f.size):
+        it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
+        for i in range(n):
             act[i] = f[i] > 0.0
         return it, res
-    return _lcp_bpp(C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    if method == BPP:
+        return _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, False)
+    # AUTO
+    cn[4] += 1
+    if cn[3] == 0:
+        fsave = f.copy()
+        it, res = _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, True)
+        if it != 0:
+            return it, res
+        for i in range(n):
+            f[i] = fsave[i]
+        cn[3] = 1
+        cn[2] = 0
+        it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
+        for i in range(n):
+            act[i] = f[i] > 0.0
+        return it, res
+    it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
+    same = True
+    for i in range(n):
+        a = f[i] > 0.0
+        if a != act[i]:
+            same = False
+        act[i] = a
+    if same:
+        cn[2] += 1
+    else:
+        cn[2] = 0
+    if it > 0 and cn[2] >= AUTO_STABLE_STEPS and cn[4] >= AUTO_REFRESH_STEPS:
+        _cache_full(C, act, cidx, cn, cinv)
+        cn[3] = 0
+    return it, res
 
 
 @njit(**NJIT_FLAGS)
@@ -184,7 +357,10 @@ def _step_tail(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     w,
@@ -206,15 +382,21 @@ def _step_tail(
     nc = f.size
     for i in range(nc):
         q[i] = b[i] + ubar[i] - hrow[i] - Cf0[i]
-    it, res = _lcp(method, C, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    it, res = _lcp(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
     for i in range(nc):
         df[i] = f[i] - f0[i]
-    for i in range(nc):
-        acc = ubar[i]
-        for j in range(nc):
-            acc += Cs[i, j] * df[j]
-        U[n, i] = acc
-        F[n, i] = f[i]
+    if ct_diag:
+        # u = ubar + C_s df = gap - b + h - C_tread df (w is the gap): saves an nc^2 pass
+        for i in range(nc):
+            U[n, i] = w[i] - b[i] + hrow[i] - ctd[i] * df[i]
+            F[n, i] = f[i]
+    else:
+        for i in range(nc):
+            acc = ubar[i]
+            for j in range(nc):
+                acc += Cs[i, j] * df[j]
+            U[n, i] = acc
+            F[n, i] = f[i]
     RES[n] = res
     IT[n] = it
     return it > 0
@@ -239,7 +421,10 @@ def _run_recursive(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,
@@ -285,7 +470,10 @@ def _run_recursive(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
+            ctd,
+            ct_diag,
             f0,
             f,
             w,
@@ -334,7 +522,10 @@ def _run_table(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,
@@ -376,7 +567,10 @@ def _run_table(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
+            ctd,
+            ct_diag,
             f0,
             f,
             w,
@@ -421,7 +615,10 @@ def _run_direct(
     b,
     Cf0,
     C,
+    cdiag,
     Cs,
+    ctd,
+    ct_diag,
     f0,
     f,
     act,
@@ -477,7 +674,10 @@ def _run_direct(
             b,
             Cf0,
             C,
+            cdiag,
             Cs,
+            ctd,
+            ct_diag,
             f0,
             f,
             w,
