@@ -62,3 +62,25 @@ def test_simulation_result_log_rerun_delegates(tmp_path, run):
     d = read_rrd(path)
     assert {"/forces/total", "/patch/points", "/patch/arrows", "/road/strip"} <= set(d)
     assert len(d["/forces/total"]["rows"]) == len(res.t)
+
+
+def test_auto_road_from_the_runs_spec(tmp_path, run):
+    from dataclasses import replace
+
+    from contactsim.roads import road_from_spec
+    from contactsim.viz import log_result
+
+    _, res = run
+    spec = "sine:amp=0.3mm,wl=25mm"
+    res2 = replace(res, params={**res.params, "road_spec": spec})
+    path = tmp_path / "auto.rrd"
+    st = log_result(res2, path, decimate=20, blueprint=False)
+    rows = read_rrd(path)["/road/strip"]["rows"]
+    assert len(rows) == st.n_frames > 1 and not st.notes
+    p = np.array(rows[1][1]["Mesh3D:vertex_positions"])
+    xi = p[:, 0] + res.params["speed"] * res.t[20] + res.params["xi0"]
+    ref = res.params["road_z"] + road_from_spec(spec).height(xi, p[:, 1])
+    np.testing.assert_allclose(p[:, 2], ref, atol=3e-7, err_msg="auto road from road_spec")
+    bad = replace(res, params={**res.params, "road_spec": "no-such-road-xyz"})
+    st = log_result(bad, tmp_path / "bad.rrd", blueprint=False)
+    assert any("flat strip shown" in n for n in st.notes)

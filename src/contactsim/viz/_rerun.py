@@ -241,6 +241,22 @@ def _speed_m_s(params: dict) -> float | None:
     return None
 
 
+def _auto_road(params: dict, speed):
+    """The run's road from ``params["road_spec"]`` (written by ``contactsim simulate``), or
+    None (flat strip) with a note saying why."""
+    spec = params.get("road_spec")
+    if not spec or speed is None:
+        return None, None
+    if str(spec) == "flat":
+        return None, None
+    try:
+        from ..roads import road_from_spec
+
+        return road_from_spec(str(spec)), None
+    except (ImportError, ValueError, OSError) as exc:
+        return None, f"road {spec!r} not re-created for the strip ({exc}); flat strip shown"
+
+
 def _road_height_fn(road):
     """A vectorised ``h(xi, y) -> z`` (m) from a callable or an object with a height method."""
     if road is None:
@@ -505,7 +521,7 @@ def log_result(
     decimate: int | None = None,
     max_frames: int | None = 2000,
     tyre=None,
-    road=None,
+    road="auto",
     nodes=None,
     disp_scale: float = 1.0,
     window_deg: float = 12.0,
@@ -543,10 +559,11 @@ def log_result(
     tyre : RollingModel, ModalBasis or RollingTyre, optional
         Adds ``/tyre/surface`` (pressure from its tributary contact areas) and the Campbell
         data. Its contact nodes must coincide in (x, y) with ``result.node_xy``.
-    road : contactsim.roads.Road, spec str, or callable, optional
+    road : contactsim.roads.Road, spec str, callable, "auto" or None
         Road heights ``h(xi, y)`` in m (``Road.height``, a spec for ``road_from_spec``, or
         any callable), at road coordinate ``xi = x + V t + xi0`` clipped to the road's
-        ``xi_range``; without it the strip is the flat plane ``road_z``.
+        ``xi_range``. ``"auto"`` (default) re-creates ``result.params["road_spec"]`` when
+        present; None (or no spec) shows the flat plane ``road_z``.
     nodes : sequence of int or dict, optional
         Contact-node indices (columns of ``node_disp``) for displacement series, or a
         {label: index} dict; default centre, leading, trailing and lateral nodes.
@@ -581,7 +598,10 @@ def log_result(
     labels = _node_labels(nodes, nc, a["node_xy"])
     params = a["params"]
     speed = _speed_m_s(params)
-    if isinstance(road, str):
+    auto_note = None
+    if isinstance(road, str) and road == "auto":
+        road, auto_note = _auto_road(params, speed)
+    elif isinstance(road, str):
         from ..roads import road_from_spec
 
         road = road_from_spec(road)
@@ -591,6 +611,7 @@ def log_result(
             "a road was given but result.params has no speed ('speed_m_s' or 'speed_kmh'), "
             "so the road under the patch cannot be placed"
         )
+    stats0_notes = [auto_note] if auto_note else []
     stats = LogStats(
         path=Path(path) if path is not None else None,
         n_steps=nt,
@@ -599,6 +620,7 @@ def log_result(
         displacement_nodes=labels,
     )
 
+    stats.notes.extend(stats0_notes)
     # tyre geometry first: it decides pressure vs force colouring and the blueprint
     mesh = None
     road_z = params.get("road_z")
