@@ -611,7 +611,6 @@ def log_result(
             "a road was given but result.params has no speed ('speed_m_s' or 'speed_kmh'), "
             "so the road under the patch cannot be placed"
         )
-    stats0_notes = [auto_note] if auto_note else []
     stats = LogStats(
         path=Path(path) if path is not None else None,
         n_steps=nt,
@@ -620,7 +619,8 @@ def log_result(
         displacement_nodes=labels,
     )
 
-    stats.notes.extend(stats0_notes)
+    if auto_note:
+        stats.notes.append(auto_note)
     # tyre geometry first: it decides pressure vs force colouring and the blueprint
     mesh = None
     road_z = params.get("road_z")
