@@ -42,10 +42,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version")):
+        # no subcommand: the main job (simulate) on the built-in defaults, with any options
+        argv = ["simulate", *argv]
     args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        # no subcommand: run the main job on the built-in defaults
-        args = parser.parse_args(["simulate", *(argv or [])])
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
