@@ -1,0 +1,735 @@
+"""The FE tyre pipeline on FElupe: mesh, inflation, loading, linearisation, eigenpairs.
+
+CONVENTIONS 7 and the paper's Sec. 4.2: a revolved hexahedral mesh of the 185/70 R14
+section; one ``SolidBodyNearlyIncompressible`` per region (Neo-Hooke with smeared cords);
+follower pressure on the cavity (``SolidBodyPressure``); the rim (both bead faces) fixed;
+a rigid, flat, frictionless road (``ContactRigidPlane``) pushed up with secant force control
+to the target load; then, without the contact, the tangent stiffness of the solids and the
+pressure load stiffness, the consistent mass, rim DOFs removed, symmetrised, and the lowest
+eigenpairs by shift-invert with one sparse factorisation (MKL Pardiso) as ``OPinv``. The
+static contact forces (read from the converged residual) become the basis' dead loads
+``static_force``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ._geometry import REGIONS, TyreMesh, TyreSection, revolve_angles, revolve_section, section_mesh
+from ._materials import FibreNeoHooke, TyreMaterials
+
+__all__ = ["build_fe3d", "FE3DConvergenceError", "FE3DBuild", "PAPER_NODE_ANGLES_DEG"]
+
+#: Paper Fig. 5: node 1 contact centre, node 2 at 0.038 m axial offset, nodes 3/4 at
+#: -10.4 / +10.4 deg (unloaded configuration); (theta_deg, y_m).
+PAPER_NODE_ANGLES_DEG = {1: (0.0, 0.0), 2: (0.0, 0.038), 3: (-10.4, 0.0), 4: (10.4, 0.0)}
+
+
+class FE3DConvergenceError(RuntimeError):
+    """Newton's method failed in the static FE solve; the message names the step and a fix."""
+
+
+@dataclass
+class FE3DBuild:
+    """Everything the static stage computes (input of the eigen stage and of the cache)."""
+
+    mesh: TyreMesh
+    u_inflated: np.ndarray
+    u_static: np.ndarray
+    static_force: np.ndarray | None
+    road_z: float | None
+    deflection: float
+    load_curve: np.ndarray
+    n_dof: int
+    free_dofs: np.ndarray
+    contact_nodes: np.ndarray
+    seconds: dict
+
+
+class _Progress:
+    """A tqdm bar through the stages (stderr), or nothing."""
+
+    def __init__(self, enabled: bool, total: int):
+        self.bar = None
+        if enabled:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=total, desc="fe3d", file=sys.stderr, leave=True)
+
+    def stage(self, text: str, advance: int = 1) -> None:
+        if self.bar is not None:
+            self.bar.set_description(f"fe3d: {text}")
+            if advance:
+                self.bar.update(advance)
+
+    def note(self, **kw) -> None:
+        if self.bar is not None:
+            self.bar.set_postfix(kw, refresh=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _check_positive(name: str, value: float, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not np.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        req = "non-negative" if allow_zero else "positive"
+        raise ValueError(f"{name} must be a finite {req} number, got {value!r}")
+    return v
+
+
+# ---------------------------------------------------------------------------- model set-up
+class _Model:
+    """The felupe objects of one tyre (global field, solids, pressure, optional contact)."""
+
+    def __init__(self, tm: TyreMesh, materials: TyreMaterials, pressure_Pa: float):
+        import felupe as fem
+
+        self.fem = fem
+        self.tm = tm
+        n = tm.n_points
+        self.n = n
+        # one extra point: the road's centre point (no cells)
+        pts = np.vstack([tm.points, [[0.0, 0.0, tm.points[:, 2].min() - 0.02]]])
+        self.centre = n
+        self.mesh = fem.Mesh(pts, tm.cells, "hexahedron")
+        self.region = fem.RegionHexahedron(self.mesh)
+        if np.any(self.region.dV <= 0):
+            raise RuntimeError("the revolved mesh has inverted hexahedra (negative volume)")
+        self.field = fem.FieldContainer([fem.Field(self.region, dim=3)])
+        theta_c = self._cell_angles()
+        self.solids = []
+        self.density = {}
+        for k, name in enumerate(REGIONS):
+            sel = tm.region == k
+            if not np.any(sel):
+                continue
+            mat = materials[name]
+            sub = fem.Mesh(pts, tm.cells[sel], "hexahedron")
+            reg = fem.RegionHexahedron(sub)
+            fld = fem.FieldContainer([fem.Field(reg, dim=3)])
+            directions = None
+            if mat.fibre_modulus:
+                th = theta_c[sel]
+                if name == "belt":  # circumferential: d x / d theta
+                    directions = np.vstack([-np.cos(th), np.zeros_like(th), np.sin(th)])
+                else:  # meridional, in the section plane
+                    t2 = tm.section.meridian_tangent[tm.cell_section[sel]]
+                    directions = np.vstack(
+                        [-t2[:, 1] * np.sin(th), t2[:, 0], -t2[:, 1] * np.cos(th)]
+                    )
+            umat = FibreNeoHooke(mat.mu, mat.fibre_modulus, directions)
+            solid = fem.SolidBodyNearlyIncompressible(umat, fld, bulk=mat.bulk, density=mat.density)
+            self.solids.append(solid)
+            self.density[name] = mat.density
+        # follower pressure on the cavity faces
+        cavity = np.zeros(n + 1, dtype=bool)
+        cavity[:n] = tm.section.point_t[tm.section_point] == 0
+        self.region_p = fem.RegionHexahedronBoundary(self.mesh, mask=cavity, only_surface=True)
+        self.field_p = fem.FieldContainer([fem.Field(self.region_p, dim=3)])
+        self.pressure = fem.SolidBodyPressure(self.field_p, pressure=pressure_Pa)
+        self.pressure_Pa = pressure_Pa
+        self.contact = None
+        # rim: both bead faces (first and last meridian station), all components
+        s = tm.section.point_s[tm.section_point]
+        rim = np.flatnonzero((s == 0) | (s == tm.section.n_s))
+        self.rim_nodes = rim
+        dof = np.arange(3 * (n + 1)).reshape(-1, 3)
+        self.fixed = np.sort(np.concatenate([dof[rim].ravel(), dof[self.centre]]))
+        self.free = np.setdiff1d(np.arange(3 * (n + 1)), self.fixed)
+
+    def _cell_angles(self) -> np.ndarray:
+        p = self.tm.points[self.tm.cells]  # (nc, 8, 3)
+        th = np.arctan2(-p[..., 0], -p[..., 2])
+        return np.angle(np.mean(np.exp(1j * th), axis=1))
+
+    def add_contact(self, points: np.ndarray, multiplier: float) -> None:
+        fem = self.fem
+        self.contact = fem.ContactRigidPlane(
+            self.field,
+            points=np.asarray(points),
+            centerpoint=self.centre,
+            normal=np.array([0.0, 0.0, 1.0]),
+            friction=0.0,
+            multiplier=float(multiplier),
+        )
+
+    @property
+    def items(self):
+        out = [*self.solids, self.pressure]
+        if self.contact is not None:
+            out.append(self.contact)
+        return out
+
+    def assemble(self, matrix: bool = True, items=None):
+        """Residual (by item) and tangent of the current state (global DOF numbering)."""
+        items = self.items if items is None else items
+        shape = (3 * (self.n + 1),)
+        parts = []
+        for item in items:
+            item.field.link(self.field)
+            r = item.assemble.vector(field=item.field)
+            if item.assemble.multiplier is not None:
+                r = r * item.assemble.multiplier
+            parts.append(np.asarray(r.toarray()).ravel()[: shape[0]])
+        K = None
+        if matrix:
+            K = sp.csr_matrix((shape[0], shape[0]))
+            for item in items:
+                Ki = item.assemble.matrix()
+                if item.assemble.multiplier is not None:
+                    Ki = Ki * item.assemble.multiplier
+                K = K + Ki.tocsr()[: shape[0], : shape[0]]
+        return parts, K
+
+    def mass(self) -> sp.csr_matrix:
+        M = sp.csr_matrix((3 * (self.n + 1), 3 * (self.n + 1)))
+        for solid in self.solids:
+            solid.field.link(self.field)
+            M = M + solid.assemble.mass().tocsr()
+        return M
+
+    @property
+    def u(self) -> np.ndarray:
+        return self.field[0].values
+
+
+def _spsolve(A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
+    try:
+        import pypardiso
+
+        return pypardiso.spsolve(A.tocsr(), b)
+    except ImportError:  # pragma: no cover - pypardiso is x86-64 only
+        import scipy.sparse.linalg as spla
+
+        return spla.spsolve(A.tocsc(), b)
+
+
+def _newton(model: _Model, stage: str, tol: float = 1e-8, maxiter: int = 30):
+    """Newton's method on the free DOFs; the prescribed values are already in the field.
+
+    Convergence: ``||r_free|| <= tol * (||f_pressure|| + 1 N)``. Returns the per-item
+    residual vectors at the converged state and the iteration count.
+    """
+    u = model.u.reshape(-1)
+    free = model.free
+    for it in range(maxiter + 1):
+        parts, K = model.assemble(matrix=True)
+        r = np.sum(parts, axis=0)
+        ref = np.linalg.norm(parts[len(model.solids)]) + 1.0
+        rn = np.linalg.norm(r[free])
+        if not np.isfinite(rn):
+            break
+        if rn <= tol * ref:
+            return parts, it
+        if it == maxiter:
+            break
+        du = _spsolve(K[free][:, free].tocsr(), -r[free])
+        if not np.all(np.isfinite(du)):
+            break
+        u[free] += du
+    raise FE3DConvergenceError(
+        f"Newton's method did not converge in {stage} (residual {rn:.3e} N after {it} "
+        f"iterations, tolerance {tol * ref:.3e} N); try more load steps (load_steps=), a "
+        "smaller load or pressure, or a finer meridian mesh (meridian_refinement=)"
+    )
+
+
+# ---------------------------------------------------------------------------- static stage
+def _contact_candidates(tm: TyreMesh, half_angle_deg: float) -> np.ndarray:
+    """Outer tread-surface nodes inside the fine (potential contact) zone."""
+    sm = tm.section
+    tread_cells = np.flatnonzero(sm.region == REGIONS.index("tread"))
+    tread_pts = np.unique(sm.cells[tread_cells])
+    outer_tread = tread_pts[sm.point_t[tread_pts] == 3]
+    theta = np.degrees(np.arctan2(-tm.points[:, 0], -tm.points[:, 2]))
+    in_zone = np.abs(theta) <= half_angle_deg + 1e-6
+    nodes = np.flatnonzero(np.isin(tm.section_point, outer_tread) & in_zone)
+    return nodes
+
+
+def _static(
+    tm: TyreMesh,
+    materials: TyreMaterials,
+    load_N: float,
+    pressure_Pa: float,
+    half_angle_deg: float,
+    load_steps: int,
+    inflation_steps: int,
+    force_rtol: float,
+    progress: _Progress,
+) -> tuple[FE3DBuild, _Model]:
+    t0 = time.perf_counter()
+    model = _Model(tm, materials, pressure_Pa)
+    secs = {"setup": time.perf_counter() - t0}
+    # ---- inflation by follower pressure, ramped
+    t1 = time.perf_counter()
+    for k in range(1, inflation_steps + 1):
+        model.pressure.update(pressure_Pa * k / inflation_steps)
+        _newton(
+            model,
+            f"inflation step {k}/{inflation_steps} ({pressure_Pa * k / inflation_steps:.4g} Pa)",
+        )
+        progress.stage(f"inflation {k}/{inflation_steps}")
+    u_infl = model.u[: tm.n_points].copy()
+    secs["inflation"] = time.perf_counter() - t1
+    contact_nodes = _contact_candidates(tm, half_angle_deg)
+    static_force = None
+    road_z = None
+    deflection = 0.0
+    curve = [(0.0, 0.0)]
+    if load_N > 0:
+        t2 = time.perf_counter()
+        _, K = model.assemble(matrix=True, items=model.solids)
+        kz = K.diagonal()[3 * contact_nodes + 2]
+        model.add_contact(contact_nodes, multiplier=20.0 * float(np.mean(kz)))
+        z_c = model.mesh.points[model.centre, 2]
+        z_low = float(np.min(tm.points[contact_nodes, 2] + u_infl[contact_nodes, 2]))
+        d0 = z_low - z_c  # plane touches the lowest tread node
+        uc = model.u[model.centre]
+        k_guess = 1.5e5  # N/m, a first guess of the vertical stiffness
+        d_prev, f_prev = 0.0, 0.0
+        parts = None
+        for step in range(1, load_steps + 1):
+            target = load_N * step / load_steps
+            last = step == load_steps
+            rtol = force_rtol if last else 0.02
+            # secant on the road displacement: predict from the last two converged states
+            d = d_prev + (target - f_prev) / k_guess
+            history = []
+            for _sec in range(30):
+                uc[:] = (0.0, 0.0, d0 + d)
+                label = (
+                    f"load step {step}/{load_steps} (target {target:.1f} N, road +{d * 1e3:.3f} mm)"
+                )
+                try:
+                    parts, _ = _newton(model, label)
+                except FE3DConvergenceError as exc:
+                    raise FE3DConvergenceError(
+                        f"{exc}; the last converged load was {f_prev:.1f} N of {load_N:.1f} N"
+                    ) from None
+                f = float(parts[-1][3 * model.centre + 2])
+                history.append((d, f))
+                if abs(f - target) <= rtol * load_N:
+                    break
+                if len(history) >= 2:
+                    (da, fa), (db, fb) = history[-2], history[-1]
+                    slope = (fb - fa) / (db - da) if db != da else k_guess
+                else:
+                    slope = (f - f_prev) / (d - d_prev) if d != d_prev else k_guess
+                if not np.isfinite(slope) or slope <= 0:
+                    slope = k_guess
+                d = d + (target - f) / slope
+            else:
+                raise FE3DConvergenceError(
+                    f"secant force control did not reach {target:.1f} N in load step "
+                    f"{step}/{load_steps} (last {f:.1f} N); try more load steps"
+                )
+            if d > d_prev and f > f_prev:
+                k_guess = (f - f_prev) / (d - d_prev)
+            d_prev, f_prev = d, f
+            curve.append((d, f))
+            progress.stage(f"load {step}/{load_steps}")
+            progress.note(force_N=f"{f:.1f}")
+        secs["loading"] = time.perf_counter() - t2
+        # road force on each node from the converged residual of the contact item
+        rc = parts[-1][: 3 * tm.n_points].reshape(-1, 3)
+        static_force = -rc
+        static_force[:, :2] = 0.0  # frictionless plane: normal (z) forces only
+        road_z = float(z_c + uc[2])
+        deflection = d_prev
+    else:
+        for _ in range(load_steps):
+            progress.stage("unloaded", 1)
+    build = FE3DBuild(
+        mesh=tm,
+        u_inflated=u_infl,
+        u_static=model.u[: tm.n_points].copy(),
+        static_force=static_force,
+        road_z=road_z,
+        deflection=deflection,
+        load_curve=np.array(curve),
+        n_dof=int(model.free.size),
+        free_dofs=model.free,
+        contact_nodes=contact_nodes,
+        seconds=secs,
+    )
+    return build, model
+
+
+# ---------------------------------------------------------------------------- eigen stage
+def _eigen(
+    model: _Model,
+    n_modes: int | None,
+    max_frequency_hz: float,
+    progress: _Progress,
+):
+    """Lowest eigenpairs of the linearised tyre about the current state, contact removed."""
+    import scipy.sparse.linalg as spla
+
+    n = model.n
+    parts, K = model.assemble(matrix=True, items=[*model.solids, model.pressure])
+    M = model.mass()
+    keep = model.free[model.free < 3 * n]  # the road's centre point is not part of the tyre
+    K = K.tocsr()[keep][:, keep]
+    M = M.tocsr()[keep][:, keep]
+    asym = float(sp.linalg.norm(K - K.T) / sp.linalg.norm(K))
+    K = ((K + K.T) * 0.5).tocsr()
+    M = ((M + M.T) * 0.5).tocsr()
+    progress.stage("assembly")
+    sigma = -((2 * np.pi * 5.0) ** 2)
+    A = (K - sigma * M).tocsr()
+    A.sort_indices()
+    try:
+        import pypardiso
+
+        solver = pypardiso.PyPardisoSolver()
+        solver.factorize(A)
+
+        def op(b):
+            return solver.solve(A, np.asarray(b, dtype=float).reshape(-1))
+
+    except ImportError:  # pragma: no cover - pypardiso is x86-64 only
+        lu = spla.splu(A.tocsc())
+
+        def op(b):
+            return lu.solve(np.asarray(b, dtype=float).reshape(-1))
+
+    count = [0]
+
+    def matvec(b):
+        count[0] += 1
+        if count[0] % 50 == 0:
+            progress.note(solves=count[0])
+        return op(b)
+
+    OPinv = spla.LinearOperator(A.shape, matvec=matvec, dtype=float)
+    w_cut = (2 * np.pi * max_frequency_hz) ** 2
+    k = int(n_modes) if n_modes is not None else 640
+    while True:
+        k = min(k, A.shape[0] - 2)
+        vals, vecs = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", OPinv=OPinv)
+        order = np.argsort(vals)
+        vals, vecs = vals[order], vecs[:, order]
+        if n_modes is not None or vals[-1] >= w_cut or k >= A.shape[0] - 2:
+            break
+        k = int(k * 1.3) + 10
+    if n_modes is None:
+        sel = vals <= w_cut
+        vals, vecs = vals[sel], vecs[:, sel]
+    if np.any(vals <= 0):
+        raise RuntimeError(
+            f"the linearised tyre has {int(np.sum(vals <= 0))} non-positive eigenvalue(s): "
+            "the loaded state is unstable or the rim is not fixed"
+        )
+    # mass-normalise exactly (ARPACK returns M-orthonormal vectors to its tolerance)
+    nrm = np.sqrt(np.einsum("ij,ij->j", vecs, M @ vecs))
+    vecs = vecs / nrm
+    modes = np.zeros((3 * n, vecs.shape[1]))
+    modes[keep] = vecs
+    if hasattr(solver := locals().get("solver"), "free_memory"):
+        solver.free_memory(everything=True)
+    progress.stage("eigen solve")
+    Mfull = model.mass().tocsr()[: 3 * n, : 3 * n]
+    return np.sqrt(vals), modes.reshape(n, 3, -1), Mfull, asym, count[0]
+
+
+# ---------------------------------------------------------------------------- outputs
+def _tributary_areas(tm: TyreMesh, xyz: np.ndarray) -> np.ndarray:
+    """Area of the outer surface attributed to each node (1/4 of each adjacent quad), m^2."""
+    sm = tm.section
+    outer_cells2 = np.flatnonzero(sm.cell_t == 2)
+    area = np.zeros(tm.n_points)
+    sel = np.isin(tm.cell_section, outer_cells2)
+    cells = tm.cells[sel]
+    # keep the four nodes on the outer surface (point_t == 3)
+    on_outer = sm.point_t[tm.section_point[cells]] == 3
+    quads = np.array([c[m] for c, m in zip(cells, on_outer)])
+    p = xyz[quads]
+    # order the quad's nodes around the face: split into two triangles by the diagonal
+    # between the two nodes that share neither section point nor layer
+    a = p[:, 0]
+    for i in range(quads.shape[0]):
+        q = quads[i]
+        sp_ = tm.section_point[q]
+        ly = tm.layer[q]
+        opp = np.flatnonzero((sp_ != sp_[0]) & (ly != ly[0]))[0]
+        others = [j for j in range(1, 4) if j != opp]
+        b, c = p[i, others[0]], p[i, others[1]]
+        d = p[i, opp]
+        ar = 0.5 * np.linalg.norm(np.cross(b - a[i], d - a[i])) + 0.5 * np.linalg.norm(
+            np.cross(d - a[i], c - a[i])
+        )
+        area[q] += ar / 4.0
+    return area
+
+
+def _paper_nodes(tm: TyreMesh, contact_nodes: np.ndarray, xyz_ref: np.ndarray) -> dict[int, int]:
+    out = {}
+    theta = np.degrees(np.arctan2(-xyz_ref[:, 0], -xyz_ref[:, 2]))
+    for label, (th, y) in PAPER_NODE_ANGLES_DEG.items():
+        cand = contact_nodes
+        dy = np.abs(xyz_ref[cand, 1] - y)
+        cand = cand[dy <= dy.min() + 1e-6]
+        dth = np.abs(theta[cand] - th)
+        out[label] = int(cand[np.argmin(dth)])
+    return out
+
+
+def _extra_nodes(tm: TyreMesh, xyz_ref: np.ndarray) -> dict[str, int]:
+    """A few hub/sidewall nodes at theta = 0 and 180 deg (rim-side and mid-sidewall)."""
+    sm = tm.section
+    theta = np.degrees(np.arctan2(-xyz_ref[:, 0], -xyz_ref[:, 2]))
+    out = {}
+    near_rim = [p for p in range(sm.points.shape[0]) if sm.point_s[p] == 1 and sm.point_t[p] == 3]
+    wide = np.flatnonzero(sm.point_t == 3)
+    widest = int(wide[np.argmax(sm.points[wide, 0])])
+    for name, sp_id in (("sidewall_max_width", widest), ("bead_outer", near_rim[-1])):
+        for ang in (0.0, 180.0):
+            ids = np.flatnonzero(tm.section_point == sp_id)
+            d = np.abs(np.angle(np.exp(1j * np.radians(theta[ids] - ang))))
+            out[f"{name}_{int(ang)}deg"] = int(ids[np.argmin(d)])
+    return out
+
+
+def _rolling_radius(tm: TyreMesh, xyz: np.ndarray, theta_ref: np.ndarray, loaded: bool) -> float:
+    """Loaded: |dx/dTheta| of the static tread centre line at Theta = 0; unloaded: its radius."""
+    sm = tm.section
+    outer = np.flatnonzero(sm.point_t == 3)
+    centre_sp = int(outer[np.argmin(np.abs(sm.points[outer, 0]))])
+    ids = np.flatnonzero(tm.section_point == centre_sp)
+    th = np.angle(np.exp(1j * theta_ref[ids]))
+    order = np.argsort(th)
+    ids, th = ids[order], th[order]
+    if not loaded:
+        return float(np.mean(np.hypot(xyz[ids, 0], xyz[ids, 2])))
+    i0 = int(np.argmin(np.abs(th)))
+    x = xyz[ids, 0]
+    return float(abs((x[i0 + 1] - x[i0 - 1]) / (th[i0 + 1] - th[i0 - 1])))
+
+
+def build_fe3d(
+    load_N: float = 2750.0,
+    pressure_Pa: float = 2.0e5,
+    n_modes: int | None = None,
+    contact_spacing_deg: float = 0.8,
+    spacing_deg: float = 4.0,
+    contact_half_angle_deg: float = 14.4,
+    meridian_refinement: tuple[int, int] = (10, 5),
+    max_frequency_hz: float = 800.0,
+    load_steps: int = 4,
+    inflation_steps: int = 3,
+    force_rtol: float = 1e-5,
+    section: TyreSection | None = None,
+    materials: TyreMaterials | None = None,
+    progress: bool = True,
+    return_info: bool = False,
+):
+    """Build the loaded (or unloaded) 3D FE tyre and return its modal basis.
+
+    Parameters
+    ----------
+    load_N : float
+        Vertical wheel load, N (0: the inflated, unloaded tyre).
+    pressure_Pa : float
+        Inflation pressure, Pa (follower load on the cavity).
+    n_modes : int, optional
+        Number of eigenpairs; default all up to ``max_frequency_hz`` (about 600-650 on the
+        default mesh, as the paper's 600 modes up to ~800 Hz).
+    contact_spacing_deg, spacing_deg : float
+        Circumferential element size in the potential contact zone / elsewhere, deg.
+    contact_half_angle_deg : float
+        Half-angle of the refined potential contact zone around the bottom, deg. Its tread
+        surface nodes are the basis' ``contact_nodes``.
+    meridian_refinement : (int, int)
+        Elements across the crown and along each sidewall/shoulder.
+    max_frequency_hz : float
+        Cut-off when ``n_modes`` is None, Hz.
+    load_steps, inflation_steps : int
+        Load and pressure increments of the static solve.
+    force_rtol : float
+        Relative tolerance of the secant force control on the final load.
+    section, materials : optional
+        Geometry and materials (defaults: the 185/70 R14 tyre).
+    progress : bool
+        Show a tqdm bar on stderr through mesh, inflation, load steps, assembly, eigen solve.
+    return_info : bool
+        Also return a dict of measurements (forces N, stiffness N/mm, patch mm, frequencies
+        Hz, seconds, DOF count, paper node ids).
+
+    Returns
+    -------
+    ModalBasis or (ModalBasis, dict)
+        Loaded basis per CONVENTIONS 2 (nodes static m, nodes_ref inflated-only,
+        theta_ref rad, section, sparse consistent mass kg, static_force N, contact_nodes,
+        contact_area m^2, road_z m, load_N, pressure_Pa, rolling_radius_m, provenance).
+
+    Raises
+    ------
+    FE3DConvergenceError
+        If Newton's method fails; the message names the stage and load step reached.
+    """
+    from ... import __version__
+    from ...basis import ModalBasis
+
+    load_N = _check_positive("load_N", load_N, allow_zero=True)
+    pressure_Pa = _check_positive("pressure_Pa", pressure_Pa)
+    if n_modes is not None:
+        if int(n_modes) != n_modes or n_modes < 1:
+            raise ValueError(f"n_modes must be a positive integer or None, got {n_modes!r}")
+        n_modes = int(n_modes)
+    max_frequency_hz = _check_positive("max_frequency_hz", max_frequency_hz)
+    load_steps = max(1, int(load_steps))
+    inflation_steps = max(1, int(inflation_steps))
+    section = section or TyreSection()
+    materials = materials or TyreMaterials()
+    t_start = time.perf_counter()
+    bar = _Progress(progress, total=1 + inflation_steps + load_steps + 2)
+    try:
+        sm = section_mesh(section, meridian_refinement)
+        angles = revolve_angles(contact_spacing_deg, spacing_deg, contact_half_angle_deg)
+        tm = revolve_section(sm, angles)
+        bar.stage("mesh")
+        bar.note(nodes=tm.n_points)
+        build, model = _static(
+            tm,
+            materials,
+            load_N,
+            pressure_Pa,
+            contact_half_angle_deg,
+            load_steps,
+            inflation_steps,
+            force_rtol,
+            bar,
+        )
+        t_eig = time.perf_counter()
+        omega, modes, M, asym, n_solves = _eigen(model, n_modes, max_frequency_hz, bar)
+        build.seconds["eigen"] = time.perf_counter() - t_eig
+    finally:
+        bar.close()
+    pts = tm.points
+    nodes = pts + build.u_static
+    nodes_ref = pts + build.u_inflated
+    theta_ref = np.arctan2(-nodes_ref[:, 0], -nodes_ref[:, 2])
+    cn = build.contact_nodes
+    area = _tributary_areas(tm, nodes)[cn]
+    loaded = load_N > 0
+    paper = _paper_nodes(tm, cn, nodes_ref)
+    extra = _extra_nodes(tm, nodes_ref)
+    r_roll = _rolling_radius(tm, nodes, theta_ref, loaded)
+    params = dict(
+        load_N=load_N,
+        pressure_Pa=pressure_Pa,
+        n_modes=n_modes,
+        contact_spacing_deg=contact_spacing_deg,
+        spacing_deg=spacing_deg,
+        contact_half_angle_deg=contact_half_angle_deg,
+        meridian_refinement=list(meridian_refinement),
+        max_frequency_hz=max_frequency_hz,
+        load_steps=load_steps,
+        inflation_steps=inflation_steps,
+        force_rtol=force_rtol,
+    )
+    import felupe
+
+    prov = {
+        "builder": "contactsim.tyres.fe3d.build_fe3d",
+        "contactsim": __version__,
+        "felupe": felupe.__version__,
+        "parameters": params,
+        "section": section.as_dict(),
+        "materials": materials.as_dict(),
+        "paper_nodes": {str(k): v for k, v in paper.items()},
+        "extra_nodes": extra,
+        "n_dof": build.n_dof,
+        "procedure": "inflate (follower pressure), load on a rigid frictionless plane "
+        "(secant force control), remove contact, static contact forces as dead loads, "
+        "K_T (solids + pressure stiffness) and consistent M at the deformed state, rim "
+        "fixed, symmetrised, eigsh shift-invert",
+    }
+    fz = None if build.static_force is None else build.static_force
+    basis = ModalBasis(
+        nodes=nodes,
+        omega=omega,
+        modes=modes,
+        mass=M,
+        section=tm.section_point,
+        nodes_ref=nodes_ref,
+        theta_ref=theta_ref,
+        static_force=fz,
+        contact_nodes=cn,
+        contact_area=area,
+        road_z=build.road_z,
+        load_N=load_N,
+        pressure_Pa=pressure_Pa,
+        rolling_radius_m=r_roll,
+        name=f"fe3d {load_N:g} N {pressure_Pa / 1e3:g} kPa",
+        provenance=json.dumps(prov, sort_keys=True),
+        mass_rtol=1e-8,
+    )
+    basis.paper_nodes = paper
+    basis.extra_nodes = extra
+    if not return_info:
+        return basis
+    info = _info(basis, build, asym, n_solves, time.perf_counter() - t_start)
+    info["paper_nodes"] = paper
+    info["extra_nodes"] = extra
+    return basis, info
+
+
+def _info(basis, build: FE3DBuild, asym: float, n_solves: int, seconds: float) -> dict:
+    f = basis.frequencies_hz
+    info = {
+        "load_N": float(basis.load_N),
+        "pressure_Pa": float(basis.pressure_Pa),
+        "n_dof": int(build.n_dof),
+        "n_nodes": int(basis.n_nodes),
+        "n_modes": int(basis.n_modes),
+        "frequencies_hz": [float(v) for v in f],
+        "max_frequency_hz": float(f[-1]),
+        "build_seconds": float(seconds),
+        "stage_seconds": {k: float(v) for k, v in build.seconds.items()},
+        "stiffness_asymmetry": asym,
+        "eigen_solves": int(n_solves),
+        "rolling_radius_m": float(basis.rolling_radius_m),
+        "tyre_mass_kg": float(basis.mass_matrix().sum() / 3.0),
+    }
+    info["static_contact_force_N"] = 0.0
+    info["vertical_stiffness_N_per_mm"] = None
+    info["patch_length_mm"] = 0.0
+    info["patch_width_mm"] = 0.0
+    if build.static_force is not None:
+        fz = build.static_force[:, 2]
+        info["static_contact_force_N"] = float(fz.sum())
+        info["deflection_mm"] = float(build.deflection * 1e3)
+        info["vertical_stiffness_N_per_mm"] = float(fz.sum() / build.deflection / 1e3)
+        c = build.load_curve
+        if c.shape[0] >= 3:
+            info["vertical_stiffness_tangent_N_per_mm"] = float(
+                (c[-1, 1] - c[-2, 1]) / (c[-1, 0] - c[-2, 0]) / 1e3
+            )
+        act = np.flatnonzero(fz > 1e-6 * basis.load_N)
+        xyz = basis.nodes[act]
+        info["patch_length_mm"] = float(np.ptp(xyz[:, 0]) * 1e3)
+        info["patch_width_mm"] = float(np.ptp(xyz[:, 1]) * 1e3)
+        info["n_contact_nodes_active"] = int(act.size)
+        info["road_z_m"] = float(build.road_z)
+        info["load_curve_mm_N"] = [[float(d * 1e3), float(F)] for d, F in build.load_curve]
+    return info
+
+
+def peak_rss_mb() -> float:
+    """Peak resident memory of this process, MB (Linux ``ru_maxrss`` in kB)."""
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0

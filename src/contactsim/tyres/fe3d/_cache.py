@@ -1,0 +1,143 @@
+"""On-disk cache of built tyres, keyed by a hash of all parameters and the package version.
+
+Location: ``$CONTACTSIM_CACHE_DIR`` if set, else ``~/.cache/contactsim``. Each entry is a
+basis file ``<key>.h5`` and its measurements ``<key>.json``; the JSON is written last, so an
+interrupted build leaves no entry that looks complete.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "basis_extras",
+    "cache_dir",
+    "cache_key",
+    "cached_build_fe3d",
+    "full_params",
+    "load_cached",
+]
+
+
+def cache_dir() -> Path:
+    """The cache directory (created on demand)."""
+    d = os.environ.get("CONTACTSIM_CACHE_DIR")
+    path = Path(d).expanduser() if d else Path.home() / ".cache" / "contactsim"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def _canonical(params: dict[str, Any]) -> dict[str, Any]:
+    out = {}
+    for k, v in sorted(params.items()):
+        if isinstance(v, tuple):
+            v = list(v)
+        if hasattr(v, "as_dict"):
+            v = v.as_dict()
+        if isinstance(v, float) and v == int(v):
+            v = float(v)
+        out[k] = v
+    return out
+
+
+def cache_key(builder: str, params: dict[str, Any]) -> str:
+    """Hex digest of the builder name, its parameters and the package/FElupe versions."""
+    from ... import __version__
+
+    try:
+        import felupe
+
+        fe = felupe.__version__
+    except ImportError:  # pragma: no cover
+        fe = "none"
+    blob = json.dumps(
+        {"builder": builder, "params": _canonical(params), "contactsim": __version__, "felupe": fe},
+        sort_keys=True,
+        default=str,
+    )
+    return hashlib.sha256(blob.encode()).hexdigest()[:24]
+
+
+def full_params(params: dict[str, Any]) -> dict[str, Any]:
+    """``params`` completed with :func:`build_fe3d`'s defaults (so the key does not depend
+    on which arguments were spelled out); ``progress``/``return_info`` are dropped."""
+    import inspect
+
+    from ._build import build_fe3d
+
+    sig = inspect.signature(build_fe3d)
+    bound = sig.bind(**params)
+    bound.apply_defaults()
+    out = dict(bound.arguments)
+    for k in ("progress", "return_info"):
+        out.pop(k, None)
+    return out
+
+
+def basis_extras(basis) -> None:
+    """Restore ``paper_nodes``/``extra_nodes`` attributes from a basis' provenance JSON."""
+    try:
+        prov = json.loads(basis.provenance or "{}")
+    except json.JSONDecodeError:
+        return
+    if "paper_nodes" in prov:
+        basis.paper_nodes = {int(k): int(v) for k, v in prov["paper_nodes"].items()}
+    if "extra_nodes" in prov:
+        basis.extra_nodes = {str(k): int(v) for k, v in prov["extra_nodes"].items()}
+
+
+def load_cached(key: str):
+    """(basis, info) of a complete cache entry, or None."""
+    from ...basis import ModalBasis
+
+    d = cache_dir()
+    h5, js = d / f"{key}.h5", d / f"{key}.json"
+    if not (h5.exists() and js.exists()):
+        return None
+    basis = ModalBasis.load(h5)
+    basis_extras(basis)
+    info = json.loads(js.read_text())
+    info["cache"] = {"hit": True, "key": key, "path": str(h5)}
+    return basis, info
+
+
+def cached_build_fe3d(rebuild: bool = False, progress: bool = True, **params):
+    """``build_fe3d(**params, return_info=True)`` through the cache.
+
+    Parameters
+    ----------
+    rebuild : bool
+        Ignore an existing entry and build again.
+    progress : bool
+        Progress bar on stderr while building.
+    **params
+        Keyword arguments of :func:`~contactsim.tyres.fe3d.build_fe3d`.
+
+    Returns
+    -------
+    (ModalBasis, dict)
+        The basis and its measurements; ``info["cache"]`` says whether it was a hit.
+    """
+    from ._build import build_fe3d
+
+    params = full_params(params)
+    key = cache_key("fe3d", params)
+    if not rebuild:
+        hit = load_cached(key)
+        if hit is not None:
+            return hit
+    basis, info = build_fe3d(**params, progress=progress, return_info=True)
+    d = cache_dir()
+    h5 = d / f"{key}.h5"
+    tmp = d / f"{key}.partial.h5"
+    basis.save(tmp)
+    tmp.replace(h5)
+    info = dict(info)
+    info["paper_nodes"] = {str(k): v for k, v in info.get("paper_nodes", {}).items()}
+    (d / f"{key}.json").write_text(json.dumps(info, indent=1))
+    info["cache"] = {"hit": False, "key": key, "path": str(h5)}
+    return basis, info
