@@ -15,6 +15,7 @@ SUBCOMMANDS = [
     "eigen",
     "green",
     "campbell",
+    "build_tyre",
 ]
 
 

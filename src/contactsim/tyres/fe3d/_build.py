@@ -14,9 +14,11 @@ static contact forces (read from the converged residual) become the basis' dead 
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
@@ -128,7 +130,9 @@ class _Model:
                     directions = np.vstack(
                         [-t2[:, 1] * np.sin(th), t2[:, 0], -t2[:, 1] * np.cos(th)]
                     )
-            umat = FibreNeoHooke(mat.mu, mat.fibre_modulus, directions)
+            umat = FibreNeoHooke(
+                mat.mu, mat.fibre_modulus, directions, compression_ratio=mat.compression_ratio
+            )
             solid = fem.SolidBodyNearlyIncompressible(umat, fld, bulk=mat.bulk, density=mat.density)
             self.solids.append(solid)
             self.density[name] = mat.density
@@ -218,16 +222,29 @@ def _spsolve(A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
 def _newton(model: _Model, stage: str, tol: float = 1e-8, maxiter: int = 30):
     """Newton's method on the free DOFs; the prescribed values are already in the field.
 
-    Convergence: ``||r_free|| <= tol * (||f_pressure|| + 1 N)``. Returns the per-item
-    residual vectors at the converged state and the iteration count.
+    Convergence: ``||r_free|| <= tol * (||f_pressure|| + 1 N)``. A backtracking step
+    (halving, up to 6 times) guards against NaN (inverted elements) and residual blow-up.
+    On failure the field is restored to its state on entry. Returns the per-item residual
+    vectors at the converged state and the iteration count.
     """
     u = model.u.reshape(-1)
+    u_entry = u.copy()
     free = model.free
+    rn_prev = np.inf
+    du = None
+    rn = np.nan
+    ref = 1.0
+    it = 0
     for it in range(maxiter + 1):
-        parts, K = model.assemble(matrix=True)
-        r = np.sum(parts, axis=0)
-        ref = np.linalg.norm(parts[len(model.solids)]) + 1.0
-        rn = np.linalg.norm(r[free])
+        for _ in range(7):
+            parts, K = model.assemble(matrix=True)
+            r = np.sum(parts, axis=0)
+            ref = np.linalg.norm(parts[len(model.solids)]) + 1.0
+            rn = np.linalg.norm(r[free])
+            if du is None or (np.isfinite(rn) and rn <= 10.0 * rn_prev):
+                break
+            du *= 0.5
+            u[free] -= du
         if not np.isfinite(rn):
             break
         if rn <= tol * ref:
@@ -237,12 +254,39 @@ def _newton(model: _Model, stage: str, tol: float = 1e-8, maxiter: int = 30):
         du = _spsolve(K[free][:, free].tocsr(), -r[free])
         if not np.all(np.isfinite(du)):
             break
+        rn_prev = rn
         u[free] += du
+    u[:] = u_entry
     raise FE3DConvergenceError(
         f"Newton's method did not converge in {stage} (residual {rn:.3e} N after {it} "
         f"iterations, tolerance {tol * ref:.3e} N); try more load steps (load_steps=), a "
         "smaller load or pressure, or a finer meridian mesh (meridian_refinement=)"
     )
+
+
+def _ramp(model: _Model, apply, total: float, steps: int, label: str, progress, max_cuts=4):
+    """Apply ``apply(fraction)`` from 0 to 1 in ``steps`` increments with Newton, halving a
+    failed increment up to ``max_cuts`` times (cutback)."""
+    done = 0.0
+    inc = 1.0 / steps
+    cuts = 0
+    k = 0
+    while done < 1.0 - 1e-12:
+        nxt = min(1.0, done + inc)
+        apply(nxt)
+        try:
+            _newton(model, f"{label} at {nxt * total:.4g} of {total:.4g}")
+        except FE3DConvergenceError:
+            cuts += 1
+            if cuts > max_cuts:
+                apply(done)
+                raise
+            inc *= 0.5
+            continue
+        done = nxt
+        k += 1
+        progress.stage(f"{label} {min(k, steps)}/{steps}", advance=1 if k <= steps else 0)
+    return k
 
 
 # ---------------------------------------------------------------------------- static stage
@@ -274,13 +318,16 @@ def _static(
     secs = {"setup": time.perf_counter() - t0}
     # ---- inflation by follower pressure, ramped
     t1 = time.perf_counter()
-    for k in range(1, inflation_steps + 1):
-        model.pressure.update(pressure_Pa * k / inflation_steps)
-        _newton(
-            model,
-            f"inflation step {k}/{inflation_steps} ({pressure_Pa * k / inflation_steps:.4g} Pa)",
-        )
-        progress.stage(f"inflation {k}/{inflation_steps}")
+    n_done = _ramp(
+        model,
+        lambda frac: model.pressure.update(pressure_Pa * frac),
+        pressure_Pa,
+        inflation_steps,
+        "inflation (Pa)",
+        progress,
+    )
+    if n_done < inflation_steps:
+        progress.stage("inflation", advance=inflation_steps - n_done)
     u_infl = model.u[: tm.n_points].copy()
     secs["inflation"] = time.perf_counter() - t1
     contact_nodes = _contact_candidates(tm, half_angle_deg)
@@ -363,6 +410,57 @@ def _static(
         free_dofs=model.free,
         contact_nodes=contact_nodes,
         seconds=secs,
+    )
+    return build, model
+
+
+def _save_static(path: Path, build: FE3DBuild, model: _Model) -> None:
+    """Write the converged static state (atomically: a partial file is never left)."""
+    tmp = path.with_name(path.name + ".partial.npz")
+    sf = build.static_force
+    np.savez(
+        tmp,
+        u_full=model.u,
+        u_inflated=build.u_inflated,
+        static_force=np.zeros((0, 3)) if sf is None else sf,
+        road_z=np.nan if build.road_z is None else build.road_z,
+        deflection=build.deflection,
+        load_curve=build.load_curve,
+        contact_nodes=build.contact_nodes,
+        n_points=build.mesh.n_points,
+        seconds=json.dumps(build.seconds),
+    )
+    tmp.replace(path)
+
+
+def _restore_static(path: Path, tm: TyreMesh, materials: TyreMaterials, pressure_Pa: float):
+    """The static state of a checkpoint on a fresh model, or None if it does not fit."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            d = {k: z[k] for k in z.files}
+    except (OSError, ValueError):
+        return None
+    if int(d["n_points"]) != tm.n_points:
+        return None
+    model = _Model(tm, materials, pressure_Pa)
+    model.u[:] = d["u_full"]
+    for solid in model.solids:
+        # the mixed (u, p, J) state is exact when its reference equals the field
+        solid.results.state.u[:] = d["u_full"]
+    sf = d["static_force"]
+    road_z = float(d["road_z"])
+    build = FE3DBuild(
+        mesh=tm,
+        u_inflated=d["u_inflated"],
+        u_static=d["u_full"][: tm.n_points].copy(),
+        static_force=None if sf.shape[0] == 0 else sf,
+        road_z=None if np.isnan(road_z) else road_z,
+        deflection=float(d["deflection"]),
+        load_curve=d["load_curve"],
+        n_dof=int(model.free.size),
+        free_dofs=model.free,
+        contact_nodes=d["contact_nodes"],
+        seconds={**json.loads(str(d["seconds"])), "restored_from_checkpoint": 1.0},
     )
     return build, model
 
@@ -454,7 +552,7 @@ def _tributary_areas(tm: TyreMesh, xyz: np.ndarray) -> np.ndarray:
     cells = tm.cells[sel]
     # keep the four nodes on the outer surface (point_t == 3)
     on_outer = sm.point_t[tm.section_point[cells]] == 3
-    quads = np.array([c[m] for c, m in zip(cells, on_outer)])
+    quads = np.array([c[m] for c, m in zip(cells, on_outer, strict=True)])
     p = xyz[quads]
     # order the quad's nodes around the face: split into two triangles by the diagonal
     # between the two nodes that share neither section point nor layer
@@ -534,6 +632,7 @@ def build_fe3d(
     materials: TyreMaterials | None = None,
     progress: bool = True,
     return_info: bool = False,
+    checkpoint: str | os.PathLike | None = None,
 ):
     """Build the loaded (or unloaded) 3D FE tyre and return its modal basis.
 
@@ -563,6 +662,11 @@ def build_fe3d(
         Geometry and materials (defaults: the 185/70 R14 tyre).
     progress : bool
         Show a tqdm bar on stderr through mesh, inflation, load steps, assembly, eigen solve.
+    checkpoint : path, optional
+        File (.npz) for the converged static state: written after the static solve and
+        read instead of solving again when it exists (an interrupted eigen solve, or a new
+        mode count on the same mesh and load, restarts from there). The caller keys it by
+        the static parameters (:func:`cached_build_fe3d` does).
     return_info : bool
         Also return a dict of measurements (forces N, stiffness N/mm, patch mm, frequencies
         Hz, seconds, DOF count, paper node ids).
@@ -601,17 +705,26 @@ def build_fe3d(
         tm = revolve_section(sm, angles)
         bar.stage("mesh")
         bar.note(nodes=tm.n_points)
-        build, model = _static(
-            tm,
-            materials,
-            load_N,
-            pressure_Pa,
-            contact_half_angle_deg,
-            load_steps,
-            inflation_steps,
-            force_rtol,
-            bar,
-        )
+        restored = None
+        if checkpoint is not None and Path(checkpoint).exists():
+            restored = _restore_static(Path(checkpoint), tm, materials, pressure_Pa)
+        if restored is not None:
+            build, model = restored
+            bar.stage("static state from checkpoint", advance=inflation_steps + load_steps)
+        else:
+            build, model = _static(
+                tm,
+                materials,
+                load_N,
+                pressure_Pa,
+                contact_half_angle_deg,
+                load_steps,
+                inflation_steps,
+                force_rtol,
+                bar,
+            )
+            if checkpoint is not None:
+                _save_static(Path(checkpoint), build, model)
         t_eig = time.perf_counter()
         omega, modes, M, asym, n_solves = _eigen(model, n_modes, max_frequency_hz, bar)
         build.seconds["eigen"] = time.perf_counter() - t_eig

@@ -2,7 +2,9 @@
 
 Location: ``$CONTACTSIM_CACHE_DIR`` if set, else ``~/.cache/contactsim``. Each entry is a
 basis file ``<key>.h5`` and its measurements ``<key>.json``; the JSON is written last, so an
-interrupted build leaves no entry that looks complete.
+interrupted build leaves no entry that looks complete. The converged static state is kept
+as ``<static key>.static.npz`` (keyed without the mode count), so an interrupted eigen solve
+or another mode count on the same tyre does not repeat the static solve.
 """
 
 from __future__ import annotations
@@ -130,8 +132,10 @@ def cached_build_fe3d(rebuild: bool = False, progress: bool = True, **params):
         hit = load_cached(key)
         if hit is not None:
             return hit
-    basis, info = build_fe3d(**params, progress=progress, return_info=True)
     d = cache_dir()
+    static = {k: v for k, v in params.items() if k not in ("n_modes", "max_frequency_hz")}
+    ckpt = d / f"{cache_key('fe3d-static', static)}.static.npz"
+    basis, info = build_fe3d(**params, progress=progress, return_info=True, checkpoint=ckpt)
     h5 = d / f"{key}.h5"
     tmp = d / f"{key}.partial.h5"
     basis.save(tmp)

@@ -9,7 +9,10 @@ reference volume (CONVENTIONS 7)
 with a per-cell unit cord direction ``a`` in the reference configuration (circumferential
 in the belt, meridional in the carcass) and ``E_f`` the cord modulus times the cord volume
 fraction (Pa). For small strains ``W_f = E_f eps_aa^2 / 2``, so ``E_f`` is the layer's added
-Young's modulus along the cords.
+Young's modulus along the cords. Cords buckle in compression: where ``a.C.a < 1`` the
+modulus is ``compression_ratio * E_f`` (default 5 %). With full compressive stiffness the
+belt edge wrinkled on the 0.8 deg mesh during inflation (Newton stalled at 18-26
+iterations; 4 with the reduced compressive stiffness).
 """
 
 from __future__ import annotations
@@ -35,12 +38,16 @@ class RubberLayer:
         Mass density of the layer including its cords, kg/m^3.
     fibre_modulus : float
         Smeared cord modulus along the cords, Pa (0: plain rubber).
+    compression_ratio : float
+        Cord stiffness in compression / in tension (cords buckle: a small value; the
+        energy stays C1 at zero cord strain).
     """
 
     mu: float
     bulk_ratio: float = 500.0
     density: float = 1150.0
     fibre_modulus: float = 0.0
+    compression_ratio: float = 1.0
 
     @property
     def bulk(self) -> float:
@@ -50,8 +57,10 @@ class RubberLayer:
 
 def _default_layers() -> dict[str, RubberLayer]:
     return {
-        "carcass": RubberLayer(mu=1.0e6, density=1200.0, fibre_modulus=1.2e9),
-        "belt": RubberLayer(mu=2.0e6, density=2000.0, fibre_modulus=15.0e9),
+        "carcass": RubberLayer(
+            mu=1.0e6, density=1200.0, fibre_modulus=1.2e9, compression_ratio=0.05
+        ),
+        "belt": RubberLayer(mu=2.0e6, density=2000.0, fibre_modulus=15.0e9, compression_ratio=0.05),
         "tread": RubberLayer(mu=1.67e6, density=1150.0),
         "sidewall": RubberLayer(mu=1.0e6, density=1150.0),
     }
@@ -82,6 +91,8 @@ class FibreNeoHooke:
         Smeared cord modulus ``E_f``, Pa.
     directions : (3, ncells) ndarray or None
         Unit cord direction of each cell in the reference configuration.
+    compression_ratio : float
+        Factor on ``E_f`` where the cords are shortened (``a.C.a < 1``), in [0, 1].
 
     Notes
     -----
@@ -90,11 +101,20 @@ class FibreNeoHooke:
     constitutive materials (arrays of shape (3, 3, nqp, ncells)).
     """
 
-    def __init__(self, mu: float, fibre_modulus: float = 0.0, directions=None):
+    def __init__(
+        self,
+        mu: float,
+        fibre_modulus: float = 0.0,
+        directions=None,
+        compression_ratio: float = 1.0,
+    ):
         import felupe as fem
 
         self.mu = float(mu)
         self.fibre_modulus = float(fibre_modulus)
+        if not 0.0 <= compression_ratio <= 1.0:
+            raise ValueError(f"compression_ratio must lie in [0, 1], got {compression_ratio}")
+        self.compression_ratio = float(compression_ratio)
         self._rubber = fem.NeoHooke(mu=self.mu)
         if self.fibre_modulus and directions is None:
             raise ValueError("a fibre-reinforced layer needs per-cell cord directions")
@@ -105,15 +125,16 @@ class FibreNeoHooke:
         a = self.directions  # (3, nc)
         f = np.einsum("iJqc,Jc->iqc", F, a)
         i4 = np.einsum("iqc,iqc->qc", f, f)
-        return a, f, i4
+        ef = self.fibre_modulus * np.where(i4 >= 1.0, 1.0, self.compression_ratio)
+        return a, f, i4, ef
 
     def gradient(self, x):
         """First Piola-Kirchhoff stress, Pa."""
         F, statevars = x[0], x[-1]
         P = self._rubber.gradient([F, statevars])[0]
         if self.fibre_modulus:
-            a, f, i4 = self._fibre(F)
-            P = P + 0.5 * self.fibre_modulus * (i4 - 1.0) * np.einsum("iqc,Jc->iJqc", f, a)
+            a, f, i4, ef = self._fibre(F)
+            P = P + 0.5 * ef * (i4 - 1.0) * np.einsum("iqc,Jc->iJqc", f, a)
         return [P, statevars]
 
     def hessian(self, x):
@@ -121,11 +142,11 @@ class FibreNeoHooke:
         F, statevars = x[0], x[-1]
         A = self._rubber.hessian([F, statevars])[0]
         if self.fibre_modulus:
-            a, f, i4 = self._fibre(F)
+            a, f, i4, ef = self._fibre(F)
             fa = np.einsum("iqc,Jc->iJqc", f, a)
             aa = np.einsum("Jc,Lc->JLc", a, a)
             eye = np.eye(3)
-            A = A + 0.5 * self.fibre_modulus * (
+            A = A + 0.5 * ef * (
                 2.0 * np.einsum("iJqc,kLqc->iJkLqc", fa, fa)
                 + np.einsum("qc,ik,JLc->iJkLqc", i4 - 1.0, eye, aa)
             )

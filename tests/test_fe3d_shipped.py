@@ -1,0 +1,116 @@
+"""The shipped default FE tyres (package data) against a fresh build.
+
+Affordable in CI: the *unloaded* default tyre is rebuilt on the same 0.8/4 deg mesh with
+few modes (inflation + 20 eigenpairs, ~40 s) and compared with the shipped
+``fe3d_unloaded.h5``: lowest frequencies and the eigenvalues of G1 restricted to the shared
+modes (CONVENTIONS 7: modes themselves are compared only through invariants). The *loaded*
+shipped model is checked for its provenance (the parameters ``build-tyre fe3d`` uses) and
+its invariants; its full rebuild (3-4 min of static solve on 2 cores) runs only with
+``CONTACTSIM_FE3D_FULL=1`` because it exceeds the CI budget of this module.
+"""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from contactsim.tyres.fe3d import build_fe3d
+from contactsim.tyres.fe3d._builtin import DEFAULT_BUILDS, data_path
+from contactsim.tyres.fe3d._cache import full_params
+
+
+def _shipped(name):
+    from contactsim.rolling import RollingModel
+
+    path = data_path(name)
+    assert path.exists(), f"package data {path} is missing"
+    return RollingModel.load(path), path
+
+
+def _g1_eigs(G1, k):
+    ev = np.linalg.eigvals(G1[:k, :k])
+    return np.sort(np.abs(ev.imag))
+
+
+def _gap_index(f, k_max):
+    """Largest k <= k_max with a relative gap > 1 % between modes k-1 and k."""
+    for k in range(k_max, 4, -1):
+        if (f[k] - f[k - 1]) / f[k - 1] > 0.01:
+            return k
+    raise AssertionError("no spectral gap below k_max")
+
+
+def test_builtin_specs_resolve_to_shipped_models():
+    from contactsim.tyres import resolve
+
+    model = resolve("builtin:fe3d")
+    assert model.is_loaded and model.n_modes == 600
+    np.testing.assert_allclose(model.load_N, 2750.0)
+    np.testing.assert_allclose(
+        model.static_force[:, 2].sum(), 2750.0, rtol=2e-5, err_msg="shipped contact force"
+    )
+    assert set(model.paper_nodes) == {1, 2, 3, 4}
+    for nid in model.paper_nodes.values():
+        model.row(nid)
+    assert 650.0 < model.omega[-1] / (2 * np.pi) < 900.0, "600 modes reach about 800 Hz"
+    np.testing.assert_allclose(model.G1, -model.G1.T, atol=1e-12, err_msg="G1 projected skew")
+    un = resolve("builtin:fe3d-unloaded")
+    assert not un.is_loaded
+    assert np.median(model.omega[:50] / un.omega[:50]) < 1.0
+
+
+@pytest.mark.parametrize("name", sorted(DEFAULT_BUILDS))
+def test_shipped_provenance_is_the_cli_default(name):
+    model, path = _shipped(name)
+    assert path.stat().st_size < 20e6, f"{name} is {path.stat().st_size / 1e6:.1f} MB"
+    prov = json.loads(model.provenance)
+    want = full_params(DEFAULT_BUILDS[name])
+    got = prov["parameters"]
+    for k, v in want.items():
+        v = list(v) if isinstance(v, tuple) else v
+        assert got[k] == v, f"{name}: parameter {k} = {got[k]!r}, build-tyre default {v!r}"
+
+
+def _compare(model, fresh, k_max=20):
+    from contactsim.rolling import RollingModel
+
+    f_ship = model.omega / (2 * np.pi)
+    k = _gap_index(fresh.frequencies_hz, min(k_max, fresh.n_modes - 1))
+    np.testing.assert_allclose(
+        fresh.frequencies_hz[:k], f_ship[:k], rtol=1e-6, err_msg="lowest frequencies"
+    )
+    fm = RollingModel.from_basis(fresh, nodes="contact")
+    np.testing.assert_allclose(
+        _g1_eigs(fm.G1, k),
+        _g1_eigs(model.G1, k),
+        rtol=1e-5,
+        atol=1e-8 * np.abs(model.G1[:k, :k]).max(),
+        err_msg="eigenvalues of G1 on the shared modes",
+    )
+
+
+def test_shipped_unloaded_matches_a_fresh_build():
+    model, _ = _shipped("fe3d_unloaded.h5")
+    params = dict(DEFAULT_BUILDS["fe3d_unloaded.h5"], n_modes=22)
+    fresh = build_fe3d(**params, progress=False)
+    _compare(model, fresh)
+
+
+@pytest.mark.skipif(
+    os.environ.get("CONTACTSIM_FE3D_FULL") != "1",
+    reason="loaded default rebuild takes 3-4 min on 2 cores (beyond the CI budget); "
+    "set CONTACTSIM_FE3D_FULL=1",
+)
+def test_shipped_loaded_matches_a_fresh_build():
+    model, _ = _shipped("fe3d_2750N.h5")
+    params = dict(DEFAULT_BUILDS["fe3d_2750N.h5"], n_modes=22)
+    fresh = build_fe3d(**params, progress=False)
+    _compare(model, fresh)
+    np.testing.assert_allclose(
+        fresh.static_force[model.contact_nodes, 2],
+        model.static_force[model.contact_index, 2],
+        rtol=1e-4,
+        atol=1e-4,
+        err_msg="static contact forces, N",
+    )
