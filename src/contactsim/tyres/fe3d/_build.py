@@ -54,6 +54,82 @@ class FE3DBuild:
     seconds: dict
 
 
+class _Assemble:
+    def __init__(self, vector, matrix):
+        self.vector = vector
+        self.matrix = matrix
+        self.multiplier = None
+
+
+class RigidRoadPlane:
+    """Frictionless rigid plane z = z_c + u_c (its centre point's height) under ``points``.
+
+    Penalty force on point i, upward: ``f_i = k phi(p_i)`` with the penetration
+    ``p_i = z_road - z_i`` and the C1 regularisation ``phi(p) = p^2 / (2 eps)`` for
+    ``0 < p < eps``, ``p - eps/2`` beyond, 0 for ``p <= 0``. Smooth in the gap, so Newton
+    does not chatter when points enter or leave the patch. Residual convention of felupe
+    (internal minus external): the points get ``-f_i`` in z, the centre point ``+sum f_i``,
+    which is the road reaction at convergence.
+
+    Parameters
+    ----------
+    field : felupe.FieldContainer
+        The global displacement field (m).
+    points : (m,) array of int
+        Candidate points.
+    centre : int
+        The road's centre point.
+    stiffness : float
+        Penalty stiffness per point, N/m.
+    smoothing : float
+        Regularisation length eps, m.
+    """
+
+    def __init__(self, field, points, centre: int, stiffness: float, smoothing: float):
+        self.field = field
+        self.points = np.asarray(points, dtype=np.int64)
+        self.centre = int(centre)
+        self.k = stiffness
+        self.eps = smoothing
+        self.X = field.region.mesh.points
+        self.assemble = _Assemble(self._vector, self._matrix)
+
+    def _state(self):
+        u = self.field[0].values
+        z = self.X[self.points, 2] + u[self.points, 2]
+        zr = self.X[self.centre, 2] + u[self.centre, 2]
+        p = zr - z
+        e = self.eps
+        phi = np.where(p <= 0, 0.0, np.where(p < e, p * p / (2 * e), p - e / 2))
+        dphi = np.where(p <= 0, 0.0, np.where(p < e, p / e, 1.0))
+        return self.k * phi, self.k * dphi
+
+    def forces(self) -> np.ndarray:
+        """Upward road force on each candidate point, N."""
+        return self._state()[0]
+
+    def _vector(self, field=None, **kw):
+        if field is not None:
+            self.field = field
+        f, _ = self._state()
+        n = self.field[0].values.size
+        rows = np.concatenate([3 * self.points + 2, [3 * self.centre + 2]])
+        data = np.concatenate([-f, [f.sum()]])
+        return sp.csr_matrix((data, (rows, np.zeros_like(rows))), shape=(n, 1))
+
+    def _matrix(self, field=None, **kw):
+        if field is not None:
+            self.field = field
+        _, kt = self._state()
+        n = self.field[0].values.size
+        a = 3 * self.points + 2
+        c = np.full_like(a, 3 * self.centre + 2)
+        rows = np.concatenate([a, a, c, c])
+        cols = np.concatenate([a, c, a, c])
+        data = np.concatenate([kt, -kt, -kt, kt])
+        return sp.csr_matrix((data, (rows, cols)), shape=(n, n))
+
+
 class _Progress:
     """A tqdm bar through the stages (stderr), or nothing."""
 
@@ -157,16 +233,28 @@ class _Model:
         th = np.arctan2(-p[..., 0], -p[..., 2])
         return np.angle(np.mean(np.exp(1j * th), axis=1))
 
-    def add_contact(self, points: np.ndarray, multiplier: float) -> None:
-        fem = self.fem
-        self.contact = fem.ContactRigidPlane(
-            self.field,
-            points=np.asarray(points),
-            centerpoint=self.centre,
-            normal=np.array([0.0, 0.0, 1.0]),
-            friction=0.0,
-            multiplier=float(multiplier),
-        )
+    def add_contact(
+        self, points: np.ndarray, multiplier: float, smoothing: float | None = 1e-5
+    ) -> None:
+        """A rigid, flat, frictionless road under ``points``, carried by the centre point.
+
+        ``smoothing`` (m) > 0 selects :class:`RigidRoadPlane` (C1-regularised penalty);
+        None selects felupe's ``ContactRigidPlane`` (plain penalty, whose active-set
+        chatter stalled Newton at the last load step on the 0.8 deg mesh).
+        """
+        if smoothing is None:
+            self.contact = self.fem.ContactRigidPlane(
+                self.field,
+                points=np.asarray(points),
+                centerpoint=self.centre,
+                normal=np.array([0.0, 0.0, 1.0]),
+                friction=0.0,
+                multiplier=float(multiplier),
+            )
+        else:
+            self.contact = RigidRoadPlane(
+                self.field, points, self.centre, float(multiplier), float(smoothing)
+            )
 
     @property
     def items(self):
@@ -219,17 +307,31 @@ def _spsolve(A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
         return spla.spsolve(A.tocsc(), b)
 
 
-def _newton(model: _Model, stage: str, tol: float = 1e-8, maxiter: int = 30):
+def _newton(model: _Model, stage: str, tol: float = 1e-8, maxiter: int = 30, prescribe=None):
     """Newton's method on the free DOFs; the prescribed values are already in the field.
 
     Convergence: ``||r_free|| <= tol * (||f_pressure|| + 1 N)``. A backtracking step
     (halving, up to 6 times) guards against NaN (inverted elements) and residual blow-up.
     On failure the field is restored to its state on entry. Returns the per-item residual
     vectors at the converged state and the iteration count.
+
+    ``prescribe = (dofs, values)`` moves prescribed DOFs with a linear predictor: the free
+    DOFs follow through the tangent of the entry state (``K11 du = -r1 - K1p dp``), so a
+    road step does not start from a deep penalty penetration (or an opened contact).
     """
     u = model.u.reshape(-1)
     u_entry = u.copy()
     free = model.free
+    if prescribe is not None:
+        idx, val = prescribe
+        parts, K = model.assemble(matrix=True)
+        r = np.sum(parts, axis=0)
+        dp = np.asarray(val, dtype=float) - u[idx]
+        rhs = -(r[free] + K[free][:, idx] @ dp)
+        du0 = _spsolve(K[free][:, free].tocsr(), rhs)
+        u[idx] = val
+        if np.all(np.isfinite(du0)):
+            u[free] += du0
     rn_prev = np.inf
     du = None
     rn = np.nan
@@ -343,7 +445,7 @@ def _static(
         z_c = model.mesh.points[model.centre, 2]
         z_low = float(np.min(tm.points[contact_nodes, 2] + u_infl[contact_nodes, 2]))
         d0 = z_low - z_c  # plane touches the lowest tread node
-        uc = model.u[model.centre]
+        cdofs = 3 * model.centre + np.arange(3)
         k_guess = 1.5e5  # N/m, a first guess of the vertical stiffness
         d_prev, f_prev = 0.0, 0.0
         parts = None
@@ -355,12 +457,13 @@ def _static(
             d = d_prev + (target - f_prev) / k_guess
             history = []
             for _sec in range(30):
-                uc[:] = (0.0, 0.0, d0 + d)
                 label = (
                     f"load step {step}/{load_steps} (target {target:.1f} N, road +{d * 1e3:.3f} mm)"
                 )
                 try:
-                    parts, _ = _newton(model, label)
+                    parts, _ = _newton(
+                        model, label, prescribe=(cdofs, np.array([0.0, 0.0, d0 + d]))
+                    )
                 except FE3DConvergenceError as exc:
                     raise FE3DConvergenceError(
                         f"{exc}; the last converged load was {f_prev:.1f} N of {load_N:.1f} N"
@@ -393,7 +496,7 @@ def _static(
         rc = parts[-1][: 3 * tm.n_points].reshape(-1, 3)
         static_force = -rc
         static_force[:, :2] = 0.0  # frictionless plane: normal (z) forces only
-        road_z = float(z_c + uc[2])
+        road_z = float(z_c + model.u[model.centre, 2])
         deflection = d_prev
     else:
         for _ in range(load_steps):
