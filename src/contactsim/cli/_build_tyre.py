@@ -6,7 +6,6 @@ parameters and the package version) in ``$CONTACTSIM_CACHE_DIR`` or ``~/.cache/c
 
 from __future__ import annotations
 
-import inspect
 import json
 import sys
 import time
@@ -131,37 +130,18 @@ def _build_fe3d(args):
 
 def _build_ring(args):
     try:
-        from ..tyres.ring import build_loaded_ring
+        from ..tyres.ring import RingParams, build_loaded_ring
     except ImportError as exc:
         raise CLIError(
             f"the loaded ring is not available in this installation ({exc}); use 'fe3d'"
         ) from None
     t0 = time.perf_counter()
-    sig = inspect.signature(build_loaded_ring)
-    kw = {}
-    for name, value in (
-        ("load_N", args.load),
-        ("pressure_Pa", args.pressure),
-        ("n_modes", args.modes),
-        ("progress", not args.quiet),
-    ):
-        if name in sig.parameters and value is not None:
-            kw[name] = value
-    if "return_info" in sig.parameters:
-        kw["return_info"] = True
-    out = build_loaded_ring(**kw)
-    basis, info = out if isinstance(out, tuple) else (out, {})
+    basis, info = build_loaded_ring(
+        RingParams(pressure=args.pressure), load=args.load, n_modes=args.modes, return_info=True
+    )
     summary = summary_from_basis(basis, time.perf_counter() - t0)
     summary.update({k: v for k, v in dict(info).items() if v is not None})
     return basis, summary
-
-
-def model_nodes(basis) -> list[int]:
-    """Node ids the reduced model keeps besides the contact nodes: paper nodes 1-4 and the
-    hub/sidewall nodes the builder named."""
-    ids = list(getattr(basis, "paper_nodes", {}).values())
-    ids += list(getattr(basis, "extra_nodes", {}).values())
-    return sorted({int(i) for i in ids})
 
 
 def handler(args) -> int:
@@ -182,13 +162,12 @@ def handler(args) -> int:
         basis.save(args.out)
         info["out"] = str(args.out)
     if args.model_out:
-        from ..rolling import RollingModel
+        from ..tyres.fe3d import model_from_basis
 
-        model = RollingModel.from_basis(basis, nodes=model_nodes(basis))
-        model.extra["paper_nodes"] = {
-            str(k): int(v) for k, v in getattr(basis, "paper_nodes", {}).items()
+        model = model_from_basis(basis)
+        model.extra["build_info"] = {
+            k: v for k, v in info.items() if k not in ("frequencies_hz", "cache", "out")
         }
-        model.extra["extra_nodes"] = dict(getattr(basis, "extra_nodes", {}))
         model.save(args.model_out)
         info["model_out"] = str(args.model_out)
     keys = (

@@ -66,7 +66,8 @@ def cache_key(builder: str, params: dict[str, Any]) -> str:
 
 def full_params(params: dict[str, Any]) -> dict[str, Any]:
     """``params`` completed with :func:`build_fe3d`'s defaults (so the key does not depend
-    on which arguments were spelled out); ``progress``/``return_info`` are dropped."""
+    on which arguments were spelled out); ``progress``, ``return_info`` and ``checkpoint``
+    are dropped."""
     import inspect
 
     from ._build import build_fe3d
@@ -75,7 +76,7 @@ def full_params(params: dict[str, Any]) -> dict[str, Any]:
     bound = sig.bind(**params)
     bound.apply_defaults()
     out = dict(bound.arguments)
-    for k in ("progress", "return_info"):
+    for k in ("progress", "return_info", "checkpoint"):
         out.pop(k, None)
     return out
 
