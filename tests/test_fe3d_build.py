@@ -60,7 +60,10 @@ def test_vertical_stiffness_and_patch_plausible(loaded):
     k = info["vertical_stiffness_N_per_mm"]
     assert 100.0 < k < 300.0, f"vertical stiffness {k:.1f} N/mm outside the passenger-car range"
     np.testing.assert_allclose(
-        info["deflection_mm"] * k, 2750.0, rtol=1e-6, err_msg="stiffness = load / deflection"
+        info["deflection_mm"] * k,
+        info["static_contact_force_N"],
+        rtol=1e-9,
+        err_msg="stiffness = contact force / deflection",
     )
     length, width = patch_size(basis)
     assert 0.06 < length < 0.16, f"patch length {length * 1e3:.1f} mm"
@@ -117,10 +120,22 @@ def test_basis_schema_and_paper_nodes(loaded):
     basis.validate(stencil=7)
     assert basis.is_loaded and basis.n_modes == 24
     assert basis.contact_area.shape == basis.contact_nodes.shape
-    # tributary areas sum to the tread surface of the zone: width ~0.13 m x arc 2 h R
-    arc = np.radians(2 * 16.0) * 0.307
-    assert 0.5 * arc * 0.10 < basis.contact_area.sum() < 1.3 * arc * 0.15
     pn = basis.paper_nodes
+    # tributary area of the patch centre node: its four quarter faces lie flat on the road,
+    # so it is (half the distance to the neighbours along x) x (along y)
+    c = pn[1]
+    k = int(np.flatnonzero(basis.contact_nodes == c)[0])
+    line = basis.lines()[list(np.unique(basis.section)).index(basis.section[c])]
+    j = int(np.flatnonzero(line == c)[0])
+    dx = 0.5 * abs(basis.nodes[line[j + 1], 0] - basis.nodes[line[j - 1], 0])
+    same = np.flatnonzero(np.abs(basis.theta_ref - basis.theta_ref[c]) < 1e-9)
+    same = same[np.isin(same, basis.contact_nodes)]
+    ys = np.sort(basis.nodes[same, 1])
+    i = int(np.argmin(np.abs(ys - basis.nodes[c, 1])))
+    dy = 0.5 * (ys[i + 1] - ys[i - 1])
+    np.testing.assert_allclose(
+        basis.contact_area[k], dx * dy, rtol=2e-2, err_msg="tributary area at the centre, m^2"
+    )
     assert set(pn) == {1, 2, 3, 4}
     ref = basis.nodes_ref
     th = np.degrees(basis.theta_ref)

@@ -15,7 +15,7 @@ import os
 import numpy as np
 import pytest
 
-from contactsim.tyres.fe3d import build_fe3d
+from contactsim.tyres.fe3d import TyreMaterials, TyreSection, build_fe3d
 from contactsim.tyres.fe3d._builtin import DEFAULT_BUILDS, data_path
 from contactsim.tyres.fe3d._cache import full_params
 
@@ -67,7 +67,13 @@ def test_shipped_provenance_is_the_cli_default(name):
     prov = json.loads(model.provenance)
     want = full_params(DEFAULT_BUILDS[name])
     got = prov["parameters"]
+    assert prov["section"] == TyreSection().as_dict(), f"{name}: section geometry changed"
+    assert prov["materials"] == json.loads(json.dumps(TyreMaterials().as_dict())), (
+        f"{name}: materials changed since the data was built; rebuild it with build-tyre"
+    )
     for k, v in want.items():
+        if k in ("section", "materials"):
+            continue
         v = list(v) if isinstance(v, tuple) else v
         assert got[k] == v, f"{name}: parameter {k} = {got[k]!r}, build-tyre default {v!r}"
 
