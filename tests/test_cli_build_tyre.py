@@ -78,3 +78,16 @@ def test_build_tyre_errors_are_clear(tmp_path):
     assert p.returncode == 2 and ".h5" in p.stderr
     p = _run(["fe3d", "--help"], tmp_path)
     assert p.returncode == 0 and "N" in p.stdout and "Pa" in p.stdout and "deg" in p.stdout
+
+
+def test_build_tyre_ring_json(tmp_path):
+    out = tmp_path / "ring.h5"
+    p = _run(["ring", "--load", "2750", "--json", "--quiet", "--out", str(out)], tmp_path)
+    assert p.returncode == 0, p.stderr
+    info = json.loads(p.stdout)
+    np.testing.assert_allclose(info["static_contact_force_N"], 2750.0, rtol=1e-6)
+    assert info["n_modes"] == len(info["frequencies_hz"]) > 0
+    from contactsim.basis import ModalBasis
+
+    basis = ModalBasis.load(out)
+    np.testing.assert_allclose(basis.static_force[:, 2].sum(), 2750.0, rtol=1e-6)

@@ -28,8 +28,13 @@ COARSE = dict(
 
 
 @pytest.fixture(scope="module")
-def loaded():
-    return build_fe3d(load_N=2750.0, **COARSE)
+def checkpoint(tmp_path_factory):
+    return tmp_path_factory.mktemp("fe3d") / "static.npz"
+
+
+@pytest.fixture(scope="module")
+def loaded(checkpoint):
+    return build_fe3d(load_N=2750.0, checkpoint=checkpoint, **COARSE)
 
 
 @pytest.fixture(scope="module")
@@ -164,6 +169,21 @@ def test_goes_through_the_core_greens_functions(loaded):
     np.testing.assert_allclose(
         stat, np.sum(phi**2 / basis.omega**2), rtol=1e-8, err_msg="static compliance, m/N"
     )
+
+
+def test_static_checkpoint_restores_the_same_tyre(checkpoint, loaded):
+    """A build from the saved static state gives the eigenpairs of the full build."""
+    assert checkpoint.exists()
+    again, info = build_fe3d(load_N=2750.0, checkpoint=checkpoint, **dict(COARSE, n_modes=8))
+    assert "restored_from_checkpoint" in info["stage_seconds"]
+    np.testing.assert_allclose(
+        again.frequencies_hz,
+        loaded[0].frequencies_hz[:8],
+        rtol=1e-7,
+        err_msg="eigenvalues from the restored static state",
+    )
+    np.testing.assert_array_equal(again.static_force, loaded[0].static_force)
+    np.testing.assert_array_equal(again.nodes, loaded[0].nodes)
 
 
 def test_bad_input_messages():

@@ -547,9 +547,10 @@ def _restore_static(path: Path, tm: TyreMesh, materials: TyreMaterials, pressure
         return None
     model = _Model(tm, materials, pressure_Pa)
     model.u[:] = d["u_full"]
-    for solid in model.solids:
-        # the mixed (u, p, J) state is exact when its reference equals the field
-        solid.results.state.u[:] = d["u_full"]
+    # felupe's mixed (u, p, J) state updates J by a first-order step from its last state
+    # (h, v and F of the previous evaluation): two evaluations make it exact at u_full
+    model.assemble(matrix=False)
+    model.assemble(matrix=False)
     sf = d["static_force"]
     road_z = float(d["road_z"])
     build = FE3DBuild(
@@ -616,7 +617,7 @@ def _eigen(
 
     OPinv = spla.LinearOperator(A.shape, matvec=matvec, dtype=float)
     w_cut = (2 * np.pi * max_frequency_hz) ** 2
-    k = int(n_modes) if n_modes is not None else 640
+    k = int(n_modes) if n_modes is not None else 800
     while True:
         k = min(k, A.shape[0] - 2)
         vals, vecs = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", OPinv=OPinv)
@@ -624,7 +625,7 @@ def _eigen(
         vals, vecs = vals[order], vecs[:, order]
         if n_modes is not None or vals[-1] >= w_cut or k >= A.shape[0] - 2:
             break
-        k = int(k * 1.3) + 10
+        k = int(k * 1.25) + 10
     if n_modes is None:
         sel = vals <= w_cut
         vals, vecs = vals[sel], vecs[:, sel]
@@ -746,8 +747,8 @@ def build_fe3d(
     pressure_Pa : float
         Inflation pressure, Pa (follower load on the cavity).
     n_modes : int, optional
-        Number of eigenpairs; default all up to ``max_frequency_hz`` (about 600-650 on the
-        default mesh, as the paper's 600 modes up to ~800 Hz).
+        Number of eigenpairs; default all up to ``max_frequency_hz`` (about 770 on the
+        default mesh, where 600 modes reach 682 Hz; the paper used 600 modes).
     contact_spacing_deg, spacing_deg : float
         Circumferential element size in the potential contact zone / elsewhere, deg.
     contact_half_angle_deg : float
