@@ -5,7 +5,7 @@ few modes (inflation + 20 eigenpairs, ~40 s) and compared with the shipped
 ``fe3d_unloaded.h5``: lowest frequencies and the eigenvalues of G1 restricted to the shared
 modes (CONVENTIONS 7: modes themselves are compared only through invariants). The *loaded*
 shipped model is checked for its provenance (the parameters ``build-tyre fe3d`` uses) and
-its invariants; its full rebuild (3-4 min of static solve on 2 cores) runs only with
+its invariants; its full rebuild (~130 s on 2 cores: it passed) runs only with
 ``CONTACTSIM_FE3D_FULL=1`` because it exceeds the CI budget of this module.
 """
 
@@ -105,7 +105,7 @@ def test_shipped_unloaded_matches_a_fresh_build():
 
 @pytest.mark.skipif(
     os.environ.get("CONTACTSIM_FE3D_FULL") != "1",
-    reason="loaded default rebuild takes 3-4 min on 2 cores (beyond the CI budget); "
+    reason="loaded default rebuild takes ~2 min on 2 cores (beyond this module's CI budget); "
     "set CONTACTSIM_FE3D_FULL=1",
 )
 def test_shipped_loaded_matches_a_fresh_build():
