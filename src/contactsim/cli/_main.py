@@ -17,6 +17,7 @@ SUBCOMMANDS = [
     "green",
     "campbell",
     "road",
+    "build_tyre",
 ]
 
 
