@@ -12,6 +12,8 @@ __all__ = ["register"]
 #: static load applied to an unloaded basis when neither --load-n nor --deflection-mm is
 #: given: the paper's 2750 N
 DEFAULT_LOAD_N = 2750.0
+#: the curated road of the main job (kept in sync with contactsim.roads.DEFAULT_ROAD)
+DEFAULT_ROAD = "sma-0-11"
 
 
 def register(subparsers) -> None:
@@ -26,8 +28,10 @@ def register(subparsers) -> None:
         "(datasets t, node_force, node_disp, total_force, contact_area, centroid, ...). "
         "Ctrl-C stops the run and saves the steps computed so far (marked interrupted).",
     )
-    p.add_argument("--tyre", default="builtin:ring", help=TYRE_HELP + " (default builtin:ring)")
-    p.add_argument("--road", default="iso10844", help=SPEC_HELP + " (default iso10844)")
+    p.add_argument("--tyre", default="builtin:fe3d", help=TYRE_HELP + " (default builtin:fe3d)")
+    p.add_argument(
+        "--road", default=DEFAULT_ROAD, help=SPEC_HELP + f" (default {DEFAULT_ROAD})"
+    )
     p.add_argument("--speed-kmh", type=float, default=80.0, help="travel speed, km/h (default 80)")
     p.add_argument("--duration", type=float, default=0.5, help="simulated time, s (default 0.5)")
     p.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
