@@ -29,9 +29,7 @@ def register(subparsers) -> None:
         "Ctrl-C stops the run and saves the steps computed so far (marked interrupted).",
     )
     p.add_argument("--tyre", default="builtin:fe3d", help=TYRE_HELP + " (default builtin:fe3d)")
-    p.add_argument(
-        "--road", default=DEFAULT_ROAD, help=SPEC_HELP + f" (default {DEFAULT_ROAD})"
-    )
+    p.add_argument("--road", default=DEFAULT_ROAD, help=SPEC_HELP + f" (default {DEFAULT_ROAD})")
     p.add_argument("--speed-kmh", type=float, default=80.0, help="travel speed, km/h (default 80)")
     p.add_argument("--duration", type=float, default=0.5, help="simulated time, s (default 0.5)")
     p.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
