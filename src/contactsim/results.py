@@ -289,10 +289,11 @@ class SimulationResult:
             plt.close(fig)
         return fig
 
-    def log_rerun(self, path: str | os.PathLike):
+    def log_rerun(self, path: str | os.PathLike | None, **kwargs):
         """Write an .rrd recording (total force and centroid series, the contact patch as
         points coloured by force with force arrows, the road strip) via
-        :func:`contactsim.viz.log_result`."""
+        :func:`contactsim.viz.log_result`; keyword arguments (``spawn=True``, ``tyre=``,
+        ...) are passed on."""
         try:
             from .viz import log_result
         except ImportError as exc:
@@ -300,4 +301,4 @@ class SimulationResult:
                 "SimulationResult.log_rerun needs contactsim.viz.log_result (the viewer "
                 f"module) and rerun-sdk: {exc}"
             ) from exc
-        return log_result(self, path)
+        return log_result(self, path, **kwargs)

@@ -100,6 +100,12 @@ def register(subparsers) -> None:
         help="Rerun recording (.rrd) to write (default: the --out name with .rrd)",
     )
     p.add_argument("--no-rrd", action="store_true", help="do not write a Rerun recording")
+    p.add_argument(
+        "--spawn",
+        action="store_true",
+        help="also open a Rerun viewer and stream the recording to it when the run ends "
+        "(needs a display)",
+    )
     p.add_argument("--plot", default=None, help="also write a quick figure (png/pdf)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -194,6 +200,11 @@ def handler(args) -> int:
             # the viewer module is optional for the default output
             print(f"contactsim simulate: no .rrd written ({exc})", file=sys.stderr)
             rrd = None
+    if args.spawn:
+        try:
+            result.log_rerun(None, spawn=True)
+        except (ImportError, RuntimeError) as exc:
+            raise CLIError(f"--spawn: {exc} (the result was saved to {args.out})") from exc
     summary = result.summary()
     summary["out"] = str(args.out)
     summary["rrd"] = rrd
