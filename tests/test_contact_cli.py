@@ -140,6 +140,9 @@ def test_simulate_cli_ctrl_c_saves_partial_result(tmp_path):
             stderr=fe,
             text=True,
             env=_env(),
+            # a shell's background job (CI runners) inherits SIGINT ignored, and Python then
+            # installs no KeyboardInterrupt handler: give the child the default disposition
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         )
         deadline = time.time() + 120
         while time.time() < deadline and "step" not in err.read_text():
