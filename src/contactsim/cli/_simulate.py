@@ -226,7 +226,8 @@ def handler(args) -> int:
         )
         print(
             f"  runtime {summary['runtime_s']:.3f} s, real-time factor "
-            f"{summary['realtime_factor']:.3g}; wrote {args.out}"
+            f"{summary['realtime_factor']:.3g} (simulated / wall time); wrote {args.out}"
+            + (f" and {rrd} (open: contactsim view {rrd})" if rrd else "")
         )
     if failure is not None:
         raise CLIError(f"{failure} (partial result saved to {args.out})")
