@@ -10,7 +10,6 @@ its invariants; its full rebuild (~130 s on 2 cores: it passed) runs only with
 """
 
 import json
-import os
 
 import numpy as np
 import pytest
@@ -103,12 +102,9 @@ def test_shipped_unloaded_matches_a_fresh_build():
     _compare(model, fresh)
 
 
-@pytest.mark.skipif(
-    os.environ.get("CONTACTSIM_FE3D_FULL") != "1",
-    reason="loaded default rebuild takes ~2 min on 2 cores (beyond this module's CI budget); "
-    "set CONTACTSIM_FE3D_FULL=1",
-)
 def test_shipped_loaded_matches_a_fresh_build():
+    """The shipped default (2750 N) against a fresh loaded build with few modes: the whole
+    non-linear static path runs (~2 min on 2 cores, the suite's longest test)."""
     model, _ = _shipped("fe3d_2750N.h5")
     params = dict(DEFAULT_BUILDS["fe3d_2750N.h5"], n_modes=22)
     fresh = build_fe3d(**params, progress=False)
