@@ -29,6 +29,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    import numpy as np
+
     from ..rolling import RollingTyre
 
     model = load_model(args.basis)
@@ -42,7 +44,7 @@ def run(args) -> int:
             {
                 "speed_kmh": v,
                 "spin_rad_s": t.spin,
-                "frequencies_hz": (osc.imag[order] / (2 * 3.141592653589793)).tolist(),
+                "frequencies_hz": (osc.imag[order] / (2 * np.pi)).tolist(),
                 "damping_ratio": (-osc.real[order] / abs(osc[order])).tolist(),
                 "max_re_pole": float(s.real.max()),
                 "offdiag_WAV": t.diagnostics["offdiag_WAV"],

@@ -137,7 +137,8 @@ class RollingModel:
         """
         if not isinstance(basis, ModalBasis):
             raise TypeError(f"expected a ModalBasis, got {type(basis).__name__}")
-        basis.validate(stencil=stencil)
+        if not basis.check:  # validated on construction otherwise; the lines are checked
+            basis.validate()  # again by the FD operators with this stencil
         ops = rolling_operators(
             basis, stencil=stencil, route=route, skew_symmetrize=skew_symmetrize
         )

@@ -256,12 +256,17 @@ class RollingTyre:
             raise ValueError(f"method must be 'modal' or 'direct', got {method!r}")
         L, R = self._factors(pr, pe)
         s = self.poles
-        iw = 1j * w[:, None]
-        a = 1.0 / (iw - s[None, :])
-        b = 1.0 / (iw - s.conj()[None, :])
-        return np.einsum("rm,fm,me->fre", L, a, R) + np.einsum(
-            "rm,fm,me->fre", L.conj(), b, R.conj()
-        )
+        # H(w) = L diag(1/(iw - s)) R + conj(L) diag(1/(iw - conj s)) conj(R), as one matmul
+        # over the stacked pole set, in frequency chunks of bounded memory
+        LL = np.concatenate([L, L.conj()], axis=1)
+        RR = np.concatenate([R, R.conj()], axis=0)
+        ss = np.concatenate([s, s.conj()])
+        out = np.empty((w.size, L.shape[0], R.shape[1]), complex)
+        step = max(1, 4_000_000 // max(1, LL.size))
+        for k in range(0, w.size, step):
+            a = 1.0 / (1j * w[k : k + step, None] - ss[None, :])
+            out[k : k + step] = np.matmul(LL[None, :, :] * a[:, None, :], RR)
+        return out
 
     def static_compliance(self, response, excitation) -> np.ndarray:
         """Static compliance -2 Re(L diag(1/s) R) of the rolling tyre, m/N."""
@@ -290,11 +295,12 @@ def _solve(Dt: np.ndarray, Kt: np.ndarray, cluster_tol: float) -> _Eigen:
     # Within a cluster replace U^H by Y_cc^-1 U_c^H so that W^T A V is the identity there
     Uh = U.conj().T
     for c in clusters:
-        Uh[c] = np.linalg.solve(Y[np.ix_(c, c)], Uh[c])
+        Ycc = Y[np.ix_(c, c)]
+        Uh[c] = np.linalg.solve(Ycc, Uh[c])
+        Y[c] = np.linalg.solve(Ycc, Y[c])  # rows of the new W^T A V = Uh V, without a product
         a[c] = 1.0
-    Y2 = Uh @ V
-    d = np.abs(np.diag(Y2))
-    off = np.abs(Y2 - np.diag(np.diag(Y2)))
+    d = np.abs(np.diag(Y))
+    off = np.abs(Y - np.diag(np.diag(Y)))
     offdiag = float(off.max() / d.max()) if d.size else 0.0
     # conjugate-pair reduction: keep Im > 0; real poles carry weight 1/2
     tol_real = 1e-12 * scale_s
@@ -303,7 +309,7 @@ def _solve(Dt: np.ndarray, Kt: np.ndarray, cluster_tol: float) -> _Eigen:
     if 2 * int(pos.sum()) + int(real.sum()) != 2 * N:
         raise RuntimeError("poles do not come in conjugate pairs: the state matrix is not real?")
     keep = np.flatnonzero(pos | real)
-    keep_sorted = keep[np.argsort(np.abs(s[keep].imag) + 1e-300 * np.abs(s[keep].real))]
+    keep_sorted = keep[np.lexsort((s[keep].real, np.abs(s[keep].imag)))]
     weight = np.where(real[keep_sorted], 0.5, 1.0)
     Uh_keep = Uh[keep_sorted]
     # rows of U^H: R = diag(weight / a) (U^H)_bottom Phi^T ; store U_bot = (U^H)_bottom^H
