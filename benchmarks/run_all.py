@@ -1,7 +1,8 @@
 """Run every ``benchmarks/*.py --json`` (their small defaults) and print one table.
 
 Each benchmark prints JSON on stdout: a list of row objects, or an object whose ``rows``
-(or ``results``/``table``) entry is that list, or a single row object. Every row is shown
+(or ``results``/``table``) entry is that list, or a single row object; other object or
+list-of-objects values of an object become rows tagged ``part=<key>``. Every row is shown
 with its problem sizes (integers) and its ratios (keys with ``ratio``, ``factor``,
 ``speedup`` or ``_over_``), one line per row; ``--json`` prints everything as one JSON
 object ``{benchmark: {"rows": [...], "seconds": s, "returncode": rc}}`` instead.
@@ -31,16 +32,47 @@ def discover(only=None) -> list[Path]:
     return out
 
 
-def rows_of(payload) -> list[dict]:
-    """Normalise a benchmark's JSON output to a list of row dicts."""
+def _scalar(v) -> bool:
+    return v is None or isinstance(v, bool | int | float | str)
+
+
+def _is_rows(v) -> bool:
+    return isinstance(v, list) and bool(v) and all(isinstance(r, dict) for r in v)
+
+
+def rows_of(payload, part: str | None = None) -> list[dict]:
+    """Normalise a benchmark's JSON output to a list of row dicts.
+
+    A list is a list of rows. For an object, its ``rows``/``results``/``table`` list is
+    taken as is; every other list-of-objects value becomes rows tagged ``part=key``, and
+    every object value becomes one row of its scalars tagged ``part=key`` (its own
+    nested lists of objects recursively, tagged ``part=key.sub``). The object's own
+    scalars make one more row, so green_functions' ``submatrix``/``eigen``,
+    contact_loop's ``grid``/``target_600x600`` and build_tyre's ``ratios`` all show.
+    """
+    tag = {"part": part} if part else {}
     if isinstance(payload, list):
-        return [r if isinstance(r, dict) else {"value": r} for r in payload]
-    if isinstance(payload, dict):
-        for key in ("rows", "results", "table"):
-            if isinstance(payload.get(key), list):
-                return rows_of(payload[key])
-        return [payload]
-    return [{"value": payload}]
+        return [{**tag, **r} if isinstance(r, dict) else {**tag, "value": r} for r in payload]
+    if not isinstance(payload, dict):
+        return [{**tag, "value": payload}]
+    rows: list[dict] = []
+    nested: list[dict] = []
+    scalars = {k: v for k, v in payload.items() if _scalar(v)}
+    for key, v in payload.items():
+        sub = f"{part}.{key}" if part else key
+        if key in ("rows", "results", "table") and isinstance(v, list):
+            rows += rows_of(v, part)
+        elif _is_rows(v):
+            nested += rows_of(v, sub)
+        elif isinstance(v, dict) and v:
+            nested += rows_of(v, sub)
+    if not rows and not nested:
+        return [{**tag, **payload}]
+    if part:  # a nested object: its scalars are its one row, ahead of its own parts
+        return [{**tag, **scalars}] * bool(scalars) + rows + nested
+    if set(scalars) - {"benchmark"}:  # top-level numbers such as eigen_time_exponent
+        rows.append(scalars)
+    return rows + nested
 
 
 def run_one(path: Path, timeout: float) -> dict:
