@@ -17,8 +17,11 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
 from contactsim.tyres.fe3d import cached_build_fe3d, mode_table, radial_family
 
