@@ -254,3 +254,36 @@ def test_campbell_panel_equals_rolling_tyre(tmp_path):
     width = np.ptp(v[:, 1])
     arc = 0.3 * 2 * np.pi / 120
     np.testing.assert_allclose(width, arc * 0.1 / arc, rtol=1e-6, err_msg="area / arc spacing")
+
+
+def test_campbell_data_keeps_the_tyres_damping_and_skips_unstable(monkeypatch):
+    from _viz_fixtures import analytic_ring
+    from contactsim.rolling import RollingModel, RollingTyre, UnstablePoleError, campbell
+    from contactsim.rolling import _campbell as cmod
+    from contactsim.viz import campbell_data
+
+    model = RollingModel.from_basis(analytic_ring())
+    speeds = (0.0, 50.0, 100.0)
+    tyre = RollingTyre(model, alpha=40.0, beta=2e-5)
+    sp, got, notes = campbell_data(tyre, speeds, n_modes=6)
+    ref = campbell(model, speeds, n_freq=6, alpha=40.0, beta=2e-5)["frequencies_hz"]
+    np.testing.assert_allclose(got, ref, rtol=1e-12)
+    default = campbell(model, speeds, n_freq=6)["frequencies_hz"]
+    assert not np.allclose(got, default, rtol=1e-9), "the tyre's damping was dropped"
+    assert notes == [] and list(sp) == list(speeds)
+
+    real = RollingTyre.from_speed.__func__
+
+    def flaky(cls, m, kmh, *a, **k):
+        if kmh == 50.0:
+            raise UnstablePoleError("unstable pole (test)", np.array([1 + 1j]))
+        return real(cls, m, kmh, *a, **k)
+
+    monkeypatch.setattr(cmod.RollingTyre, "from_speed", classmethod(flaky))
+    d = campbell(model, speeds, n_freq=6, skip_unstable=True)
+    assert d["skipped_kmh"] == [50.0] and list(d["speeds_kmh"]) == [0.0, 100.0]
+    assert d["frequencies_hz"].shape == (2, 6) and "50 km/h skipped" in d["notes"][0]
+    sp, got, notes = campbell_data(model, speeds, n_modes=6)
+    assert list(sp) == [0.0, 100.0] and got.shape == (2, 6) and len(notes) == 1
+    with pytest.raises(UnstablePoleError):
+        campbell(model, speeds, n_freq=6)

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..basis import ModalBasis
 from ._model import RollingModel
-from ._tyre import RollingTyre
+from ._tyre import RollingTyre, UnstablePoleError
 
 __all__ = ["campbell"]
 
@@ -18,6 +18,7 @@ def campbell(
     n_freq: int | None = None,
     rolling_radius=None,
     progress: bool = False,
+    skip_unstable: bool = False,
     **tyre_kwargs,
 ) -> dict:
     """Eulerian eigenfrequencies over a speed range.
@@ -33,35 +34,49 @@ def campbell(
         m; default the model's.
     progress : bool
         Show a tqdm bar on stderr.
+    skip_unstable : bool
+        Leave out speeds whose tyre raises ``UnstablePoleError`` (listed in
+        ``skipped_kmh`` and ``notes``) instead of raising.
 
     Returns
     -------
     dict
         ``speeds_kmh`` (ns,), ``spin`` (ns,) rad/s, ``frequencies_hz`` (ns, n_freq) ascending
-        at each speed (NaN-padded), ``max_re_pole`` (ns,) 1/s.
+        at each speed (NaN-padded), ``max_re_pole`` (ns,) 1/s, of the speeds kept;
+        ``skipped_kmh`` (list of float) and ``notes`` (list of str, one per skipped speed).
     """
     if isinstance(model, ModalBasis):
         model = RollingModel.from_basis(model)
     v = np.atleast_1d(np.asarray(speeds_kmh, dtype=float))
-    rows, spins, maxre = [], [], []
+    rows, spins, maxre, kept, skipped, notes = [], [], [], [], [], []
     it = v
     if progress:
         from tqdm import tqdm
 
         it = tqdm(v, desc="campbell", unit="speed")
     for kmh in it:
-        t = RollingTyre.from_speed(model, kmh, rolling_radius, **tyre_kwargs)
+        try:
+            t = RollingTyre.from_speed(model, kmh, rolling_radius, **tyre_kwargs)
+        except UnstablePoleError as exc:
+            if not skip_unstable:
+                raise
+            skipped.append(float(kmh))
+            notes.append(f"{kmh:g} km/h skipped: {exc}")
+            continue
+        kept.append(float(kmh))
         f = t.eigenfrequencies()
         rows.append(f if n_freq is None else f[:n_freq])
         spins.append(t.spin)
         maxre.append(float(np.max(t.poles.real)))
-    width = max(len(r) for r in rows)
-    F = np.full((v.size, width), np.nan)
+    width = max((len(r) for r in rows), default=n_freq or 0)
+    F = np.full((len(rows), width), np.nan)
     for k, r in enumerate(rows):
         F[k, : len(r)] = r
     return {
-        "speeds_kmh": v,
+        "speeds_kmh": np.array(kept),
         "spin": np.array(spins),
         "frequencies_hz": F,
         "max_re_pole": np.array(maxre),
+        "skipped_kmh": skipped,
+        "notes": notes,
     }

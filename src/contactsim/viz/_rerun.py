@@ -422,33 +422,37 @@ def campbell_data(
     rolling_radius : float, optional
         m; default the model's rolling radius.
     **tyre_kw
-        Passed to ``RollingTyre`` (alpha 1/s, beta s, damping_form, ...).
+        Passed to ``RollingTyre`` (alpha 1/s, beta s, damping_form, ...); for a
+        RollingTyre its own alpha, beta, zeta and damping_form are the defaults.
 
     Returns
     -------
     speeds_kmh : (ns,) array of the speeds that worked
     freqs_hz : (ns, n_modes) array, Hz, ascending per row (NaN pads missing modes)
-    notes : list of str, one per speed that failed (e.g. unstable poles)
+    notes : list of str, one per speed skipped for unstable poles
     """
-    from ..rolling import RollingModel, RollingTyre, UnstablePoleError
+    from ..rolling import RollingModel, campbell
 
     model = getattr(tyre, "model", tyre)
+    if model is not tyre:  # a RollingTyre: keep its damping, not the defaults
+        for k in ("alpha", "beta", "zeta", "damping_form"):
+            if hasattr(tyre, k):
+                tyre_kw.setdefault(k, getattr(tyre, k))
     if not hasattr(model, "G1"):
         model = RollingModel.from_basis(model, nodes="contact")  # rows do not matter here
-    ok, rows, notes = [], [], []
-    for v in np.asarray(speeds_kmh, dtype=float):
-        try:
-            rt = RollingTyre.from_speed(model, float(v), rolling_radius=rolling_radius, **tyre_kw)
-            f = np.sort(np.asarray(rt.eigenfrequencies(), dtype=float))
-        except (UnstablePoleError, ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:
-            notes.append(f"{v:g} km/h skipped: {exc}")
-            continue
-        f = f[f > 0][:n_modes]
-        row = np.full(n_modes, np.nan)
-        row[: len(f)] = f
-        ok.append(v)
-        rows.append(row)
-    return np.array(ok), np.array(rows).reshape(len(ok), n_modes), notes
+    d = campbell(
+        model,
+        np.asarray(speeds_kmh, dtype=float),
+        n_freq=n_modes,
+        rolling_radius=rolling_radius,
+        skip_unstable=True,
+        **tyre_kw,
+    )
+    ok = np.asarray(d["speeds_kmh"], dtype=float)
+    rows = np.full((len(ok), n_modes), np.nan)
+    w = min(n_modes, d["frequencies_hz"].shape[1]) if len(ok) else 0
+    rows[:, :w] = d["frequencies_hz"][:, :w]
+    return ok, rows, list(d["notes"])
 
 
 # ----------------------------------------------------------------------------- logging
@@ -656,7 +660,7 @@ def log_result(
     )
     if want_campbell:
         tc = time.perf_counter()
-        campbell = campbell_data(tyre_model, campbell_speeds_kmh, n_modes=campbell_modes)
+        campbell = campbell_data(tyre, campbell_speeds_kmh, n_modes=campbell_modes)
         stats.campbell_seconds = time.perf_counter() - tc
         stats.notes.extend(campbell[2])
     if blueprint:
