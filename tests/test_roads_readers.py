@@ -103,7 +103,8 @@ def test_save_load_roundtrip(tmp_path, suffix):
     p = save_road(r, tmp_path / f"r{suffix}")
     b = read_road(p)
     tol = 1e-9 if suffix == ".csv" else 0
-    assert_allclose(b.z, r.z, atol=tol) and b.periodic
+    assert_allclose(b.z, r.z, atol=tol)
+    assert b.periodic
     assert b.spacing == pytest.approx(r.spacing) and b.x0 == pytest.approx(r.x0)
     assert_allclose(b.y, r.y, atol=1e-12)
     if suffix != ".csv":
