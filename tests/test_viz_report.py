@@ -233,3 +233,18 @@ def test_paper_nodes_recorded_by_the_builder_win():
     assert [nodes[k]["id"] for k in (1, 2, 3, 4)] == cn[:4]
     row = model.row(cn[2])
     np.testing.assert_allclose(nodes[3]["theta_deg"], np.degrees(model.theta_ref[row]))
+
+
+def test_one_campbell_plotter(tmp_path):
+    """plot_campbell draws campbell_figure; the old _plots_core names still import."""
+    from contactsim.viz import _plots, _plots_core, plot_campbell, plot_green
+
+    assert plot_campbell is _plots.plot_campbell is _plots_core.plot_campbell
+    assert plot_green is _plots.plot_green is _plots_core.plot_green
+    data = {"speeds_kmh": np.array([0.0, 50.0]), "frequencies_hz": np.array([[80, 90], [78, 93]])}
+    path = plot_campbell(data, tmp_path / "c.png", title="ring")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    t = np.linspace(0, 0.01, 20)
+    g = np.zeros((20, 1, 1))
+    path = plot_green(t, g, [(1, "z")], [(1, "z")], tmp_path / "g.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -4,8 +4,7 @@ Nothing here imports rerun or matplotlib at import time.
 """
 
 from ._blueprint import default_blueprint
-from ._plots import campbell_figure, campbell_png
-from ._plots_core import plot_campbell, plot_green
+from ._plots import campbell_figure, campbell_png, plot_campbell, plot_green
 from ._rerun import LogStats, campbell_data, frame_indices, log_result, pick_nodes
 from ._viewer import check_rrd_file, display_available, no_display_message, viewer_command
 

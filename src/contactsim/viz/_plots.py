@@ -6,7 +6,7 @@ import io
 
 import numpy as np
 
-__all__ = ["campbell_png", "campbell_figure"]
+__all__ = ["campbell_png", "campbell_figure", "plot_campbell", "plot_green"]
 
 
 def _plt():
@@ -61,6 +61,33 @@ def campbell_png(speeds_kmh, freqs_hz, *, title: str = "") -> bytes:
     fig.savefig(buf, format="png")
     plt.close(fig)
     return buf.getvalue()
+
+
+def plot_green(t, g, response, excitation, path, title=""):
+    """Plot g_jl(t) for every (response, excitation) pair; t in s, g in m/(N s)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for i, r in enumerate(response):
+        for j, e in enumerate(excitation):
+            ax.plot(np.asarray(t) * 1e3, g[:, i, j] * 1e6, label=f"{r[0]}{r[1]} <- {e[0]}{e[1]}")
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("g (um / (N s))")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_campbell(data, path, title=""):
+    """Save :func:`campbell_figure` of :func:`contactsim.rolling.campbell`'s output as PNG."""
+    plt = _plt()
+    fig = campbell_figure(data["speeds_kmh"], data["frequencies_hz"], title=title)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def _save(fig, path) -> str:
