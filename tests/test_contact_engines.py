@@ -15,13 +15,25 @@ pytestmark = pytest.mark.usefixtures("contact_kernels")
 
 
 def _gap(result, system, road, tread_C):
-    """Contact gaps recomputed from the stored displacements (m)."""
+    """Contact gaps (m) rebuilt from the stored forces alone: the displacement comes from
+    the FOH convolution ``u_n = u_s + sum_k H_k (df_{n-k} - df_s)`` of the force history
+    (static start, ``u_s = C_st df_s``), not from the kernel's own ``node_disp``, so wrong
+    dynamics in the engine show up as penetration or complementarity violations."""
+    from contactsim.contact import impulse_table, static_compliance
+
     g = system.grid
-    V = result.params["speed"]
+    V, dt = result.params["speed"], result.params["dt"]
     xi = g.xy[None, :, 0] + V * result.t[:, None] + result.params["xi0"]
     h = road.height(xi, g.xy[None, :, 1])
     df = result.node_force - g.f0
-    return g.z_static + result.node_disp + df @ tread_C.T - result.params["road_z"] - h
+    nt = df.shape[0]
+    H = impulse_table(system.L, system.R, system.poles, dt, nt - 1)
+    ddf = df - df[0]
+    u = np.empty_like(df)
+    for n in range(nt):
+        u[n] = np.einsum("kij,kj->i", H[: n + 1], ddf[n::-1])
+    u += static_compliance(system) @ df[0]
+    return g.z_static + u + df @ tread_C.T - result.params["road_z"] - h
 
 
 @pytest.mark.parametrize("spin", [0.0, 30.0, 80.0])
