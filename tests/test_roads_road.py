@@ -104,11 +104,14 @@ def test_periodic_wraps_seamlessly_and_extension_modes():
     assert_allclose(p.height(xi + p.length), p.height(xi), atol=1e-12)
     assert_allclose(p.height(xi), 1e-3 * np.sin(2 * np.pi * xi / p.length), atol=2e-6)
     p.check_covers(0.0, 11.0)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # repeating a periodic road is seamless: no warning
-        e = p.extended(0.5)
-    assert "extended" in e.provenance and e.length >= 0.5
-    assert_allclose(e.height(xi[xi >= 0]), p.height(xi[xi >= 0]), atol=1e-15)
+    for mode in ("repeat", "mirror"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a periodic road needs no extension: no warning
+            e = p.extended(0.5, mode)
+        assert "extended" in e.provenance
+        assert e.periodic and e.xi_range == (-math.inf, math.inf), "coverage kept unbounded"
+        e.check_covers(-3.0, 11.0)
+        assert_allclose(e.height(xi), p.height(xi), atol=1e-15)
 
     q = Road(np.arange(5.0) * 1e-3, 1e-3, name="ramp")
     with pytest.warns(RoadWarning, match="mirrored"):

@@ -318,18 +318,33 @@ class Road:
         -------
         Road
             A new (non-periodic) road, its provenance noting the extension. Emits a
-            :class:`RoadWarning` saying what was done, except for a periodic road repeated
-            (seamless, only noted in the provenance).
+            :class:`RoadWarning` saying what was done. A periodic road already covers
+            every ``xi``: it comes back unchanged and still periodic (either mode, no
+            warning), only its provenance noting the request, as :class:`AnalyticRoad`
+            returns itself.
         """
         length = float(length)
         if not (math.isfinite(length) and length > 0):
             raise RoadError(f"length must be a finite positive length in m, got {length}")
         if mode not in ("repeat", "mirror"):
             raise RoadError(f"mode must be 'repeat' or 'mirror', got {mode!r}")
+        if self.periodic:
+            note = f"periodic every {self.length:.6g} m, covers every xi"
+            return Road(
+                self.z,
+                self.spacing,
+                x0=self.x0,
+                y=self.y,
+                name=self.name,
+                provenance=f"{self.provenance}; extended to {length:.6g} m ({note})".lstrip("; "),
+                periodic=True,
+                raw=self.raw,
+                meta={**self.meta, "extended": note},
+            )
         n = self.nx
         need = int(math.ceil(length / self.spacing - 1e-9)) + 1
         if mode == "repeat":
-            base = self.z if self.periodic else self.z[..., :-1]
+            base = self.z[..., :-1]
             step = base.shape[-1]
             reps = max(1, int(math.ceil(need / step)) + 1)
             z = np.concatenate([base] * reps, axis=-1)[..., : max(need, n)]
@@ -340,15 +355,13 @@ class Road:
             reps = max(1, int(math.ceil(need / step)) + 1)
             z = np.concatenate([base] * reps, axis=-1)[..., : max(need, n)]
             note = f"mirrored at every {self.length:.6g} m"
-        seamless = self.periodic and mode == "repeat"
-        if not seamless:
-            warnings.warn(
-                f"road {self.name!r} ({self.length:.4g} m) extended to "
-                f"{(z.shape[-1] - 1) * self.spacing:.4g} m: {note}"
-                + (" (a seam at each repetition)" if mode == "repeat" else ""),
-                RoadWarning,
-                stacklevel=2,
-            )
+        warnings.warn(
+            f"road {self.name!r} ({self.length:.4g} m) extended to "
+            f"{(z.shape[-1] - 1) * self.spacing:.4g} m: {note}"
+            + (" (a seam at each repetition)" if mode == "repeat" else ""),
+            RoadWarning,
+            stacklevel=2,
+        )
         prov = f"{self.provenance}; extended to {length:.6g} m ({note})".lstrip("; ")
         return Road(
             z,
