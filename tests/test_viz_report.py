@@ -21,7 +21,6 @@ from contactsim.viz._report import (
     assess,
     contact_metrics,
     eigen_metrics,
-    force_spectrum_third_octave,
     green_metrics,
     run_paper_study,
     select_paper_nodes,
@@ -40,14 +39,39 @@ def test_period_and_arrival_on_closed_forms():
     assert np.isnan(_mean_period(t[:50], g[:50]))
 
 
+def _result_with_force(t, total):
+    from contactsim.results import SimulationResult
+
+    nt = len(t)
+    z = np.zeros((nt, 1))
+    return SimulationResult(
+        t=t,
+        node_force=z,
+        node_disp=z,
+        total_force=np.asarray(total, float),
+        contact_area=np.zeros(nt),
+        centroid=np.zeros((nt, 2)),
+        residual=np.zeros(nt),
+        iterations=np.ones(nt, dtype=int),
+        node_xy=np.zeros((1, 2)),
+        node_z=np.zeros(1),
+        node_area=np.ones(1),
+        node_ids=np.zeros(1, dtype=int),
+        f0=np.zeros(1),
+        static_disp=np.zeros(1),
+        params={"dt": float(t[1] - t[0])},
+    )
+
+
 def test_third_octave_parseval_and_metrics():
     dt = 1e-4
     t = np.arange(20000) * dt
     amp = 3.0
     f = 2750 + amp * np.sin(2 * np.pi * 500 * t)
-    fc, lev = force_spectrum_third_octave(t, f)
+    fc, _, lev = _result_with_force(t, f).third_octave_spectrum(f_min=20.0)
     k = int(np.argmax(lev))
     assert abs(fc[k] - 500) / 500 < 0.12, "the 500 Hz band holds the tone"
+    np.testing.assert_allclose(fc[k], 10**2.7, rtol=1e-12, err_msg="base-10 band centre")
     # band power = mean square of the tone = amp^2 / 2
     np.testing.assert_allclose(10 ** (lev[k] / 10), amp**2 / 2, rtol=1e-6, err_msg="Parseval")
     m = contact_metrics(t, f, np.full_like(t, 2e-3))

@@ -178,8 +178,6 @@ def contact_figures(out, runs: dict) -> list[str]:
     speed; ``runs[(tyre, speed_kmh)] -> SimulationResult``. Returns the PNG paths."""
     from pathlib import Path
 
-    from ._report import force_spectrum_third_octave
-
     plt = _plt()
     out = Path(out)
     speeds = sorted({v for _, v in runs})
@@ -208,7 +206,7 @@ def contact_figures(out, runs: dict) -> list[str]:
             r = runs.get((tyre, v))
             if r is None:
                 continue
-            fc, lev = force_spectrum_third_octave(np.asarray(r.t), np.asarray(r.total_force))
+            fc, _, lev = r.third_octave_spectrum(f_min=20.0)  # base-10 centres, dB re 1 N
             ax.semilogx(
                 fc, lev, ls[i % 4], color=colors[tyre], marker=".", ms=3, label=f"{tyre} {v:g} km/h"
             )

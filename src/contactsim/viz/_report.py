@@ -274,32 +274,6 @@ def contact_metrics(
     }
 
 
-def force_spectrum_third_octave(t, total, f_lo=20.0, f_hi=None):
-    """1/3-octave band levels of the total-force fluctuation, dB re 1 N.
-
-    Returns (centre_hz, level_db); band k has centre 1000 * 2^(k/3) Hz, edges a factor
-    2^(1/6) either side; the band power is the sum of |FFT|^2 (Parseval-scaled).
-    """
-    f = np.asarray(total, float)
-    f = f - f.mean()
-    dt = float(np.median(np.diff(t)))
-    n = len(f)
-    spec = np.abs(np.fft.rfft(f)) ** 2 * 2.0 / n**2
-    freq = np.fft.rfftfreq(n, dt)
-    f_hi = 0.5 / dt if f_hi is None else f_hi
-    ks = np.arange(math.floor(3 * math.log2(f_lo / 1000)), math.ceil(3 * math.log2(f_hi / 1000)))
-    centres, levels = [], []
-    for k in ks:
-        fc = 1000.0 * 2.0 ** (k / 3)
-        sel = (freq >= fc * 2 ** (-1 / 6)) & (freq < fc * 2 ** (1 / 6))
-        if not sel.any() or fc * 2 ** (1 / 6) > f_hi:
-            continue
-        p = float(spec[sel].sum())
-        centres.append(fc)
-        levels.append(10 * math.log10(max(p, 1e-30)))
-    return np.array(centres), np.array(levels)
-
-
 # ----------------------------------------------------------------------------- verdicts
 @dataclass
 class Verdict:
