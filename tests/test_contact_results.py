@@ -87,8 +87,9 @@ def test_log_rerun_delegates_to_viz(tmp_path):
     import contactsim.viz as viz
 
     if hasattr(viz, "log_result"):
-        out = r.log_rerun(tmp_path / "run.rrd")
-        assert (tmp_path / "run.rrd").exists() or out is not None
+        r.log_rerun(tmp_path / "run.rrd")
+        rrd = tmp_path / "run.rrd"
+        assert rrd.exists() and rrd.stat().st_size > 0, "log_rerun must write a non-empty .rrd"
     else:
         with pytest.raises(ImportError, match="log_result"):
             r.log_rerun(tmp_path / "run.rrd")
