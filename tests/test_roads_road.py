@@ -198,6 +198,8 @@ def test_resampled_linear_and_average():
     assert_allclose(coarse.z[1], z[1:3].mean(), atol=1e-15, err_msg="bins ((k-1) dx, k dx]")
     with pytest.raises(RoadError, match="coarser"):
         r.resampled(0.5e-3, method="average")
+    w = Road(1e-3 * np.arange(8.0), 1e-3, periodic=True).resampled(2e-3, method="average")
+    assert_allclose(w.z * 1e3, [3.5, 1.5, 3.5, 5.5], err_msg="periodic bins wrap into bin 0")
     p = Road(z[:-1], 1e-3, periodic=True)
     q = p.resampled(0.3e-3)  # 200 mm period kept exact
     assert q.periodic and q.length == pytest.approx(p.length, abs=1e-15)

@@ -385,7 +385,8 @@ class Road:
         method : {"linear", "average"}
             ``"linear"``: interpolate (as :meth:`height` does). ``"average"``: mean of the
             old samples in each new bin ``((k-1) dx, k dx]`` (ISO 13473-1 style, for
-            coarsening).
+            coarsening); bin 0 holds the sample at ``x0`` and, on a periodic road, the
+            wrapped-around ones ``(period - dx, period)``.
         """
         spacing = float(spacing)
         if not (math.isfinite(spacing) and spacing > 0):
@@ -407,7 +408,8 @@ class Road:
                 out = np.stack([np.interp(xn, self.x, r) for r in rows])
         else:
             k = np.ceil((self.x - self.x0) / spacing - 1e-9).astype(np.int64)
-            k = np.clip(k, 0, n - 1)
+            # periodic: the samples past the last bin centre wrap into bin 0 (x0 + period)
+            k = k % n if self.periodic else np.clip(k, 0, n - 1)
             cnt = np.bincount(k, minlength=n)
             if np.any(cnt == 0):
                 raise RoadError(
