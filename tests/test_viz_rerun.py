@@ -287,3 +287,21 @@ def test_campbell_data_keeps_the_tyres_damping_and_skips_unstable(monkeypatch):
     assert list(sp) == [0.0, 100.0] and got.shape == (2, 6) and len(notes) == 1
     with pytest.raises(UnstablePoleError):
         campbell(model, speeds, n_freq=6)
+
+
+def test_refined_ring_extruded_to_its_tread_width(tmp_path):
+    """A ring refined in the contact zone: width = area / own tributary arc, not ~3x less."""
+    from _viz_fixtures import read_rrd, result_for
+    from contactsim.tyres.ring import build_ring
+
+    basis = build_ring(n_elements=90, n_modes=12, contact_refine=(np.radians(15), np.radians(1)))
+    res = result_for(basis, nt=20)
+    path = tmp_path / "refined.rrd"
+    log_result(res, path, tyre=basis, campbell_speeds_kmh=None)
+    v = np.array(read_rrd(path)["/tyre/surface"]["rows"][0][1]["Mesh3D:vertex_positions"])
+    cn = basis.contact_nodes
+    th = np.sort(np.asarray(basis.theta_ref)[cn])
+    arc = np.median(np.diff(th))
+    radius = float(np.median(np.hypot(basis.nodes_ref[cn, 0], basis.nodes_ref[cn, 2])))
+    expect = float(np.median(basis.contact_area)) / (radius * arc)
+    np.testing.assert_allclose(np.ptp(v[:, 1]), expect, rtol=2e-2, err_msg="tread width")

@@ -341,6 +341,21 @@ def _match(points_xy: np.ndarray, targets_xy: np.ndarray, what: str, tol: float)
     return idx
 
 
+def _tributary_arc(th_line: np.ndarray, th_nodes: np.ndarray) -> np.ndarray:
+    """Half the angular gap between each node's neighbours on its tread line, rad.
+
+    ``th_line`` are the angles of the line's nodes, ``th_nodes`` those of the nodes asked
+    about (members of the line); the line wraps around.
+    """
+    u = np.unique(np.round(np.angle(np.exp(1j * np.asarray(th_line, float))), 9))
+    if u.size < 3:
+        return np.zeros(len(th_nodes))
+    x = np.round(np.angle(np.exp(1j * np.asarray(th_nodes, float))), 9)
+    k = np.clip(np.searchsorted(u, x), 0, u.size - 1)
+    ext = np.concatenate([u[-1:] - 2 * np.pi, u, u[:1] + 2 * np.pi])
+    return 0.5 * (ext[k + 2] - ext[k])
+
+
 def _tyre_mesh(tyre, node_xy: np.ndarray, window: float):
     """Tread mesh near the contact zone and the link from result contact nodes to it.
 
@@ -367,17 +382,20 @@ def _tyre_mesh(tyre, node_xy: np.ndarray, window: float):
         raise ValueError("fewer than 2 tread nodes near the contact zone: cannot mesh")
     vert_of_node = _match(node_xy, pos[keep][:, :2], "tread node", tol)[:, None]
     node_area = None
+    node_arc = None
     if cn is not None and area is not None and len(area) == len(cn):
         j = _match(node_xy, pos[cn][:, :2], "contact node", tol)
         node_area = area[j]
+        node_arc = _tributary_arc(th[cand], th[cn[j]])
     radius = float(np.median(np.hypot(ref[keep, 0], ref[keep, 2])))
     u = radius * np.angle(np.exp(1j * th[keep]))
     verts = pos[keep]
     if np.ptp(ref[keep, 1]) < 1e-6:  # one line: extrude across the tread width
         order = np.argsort(u)
+        # each contact node's own arc: a refined contact zone is finer than the bottom half
         width = (
-            float(np.median(node_area) / (radius * dth))
-            if node_area is not None and (dth > 0)
+            float(np.median(node_area / (radius * node_arc)))
+            if node_area is not None and np.all(node_arc > 0)
             else 0.1 * radius
         )
         n = len(keep)
