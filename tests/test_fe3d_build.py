@@ -51,11 +51,11 @@ def test_static_contact_force_equals_load(loaded):
     off = np.setdiff1d(np.arange(basis.n_nodes), basis.contact_nodes)
     assert np.all(basis.static_force[off] == 0.0), "force off the potential contact zone"
     assert np.all(basis.static_force[:, :2] == 0.0), "a frictionless road gives no tangential force"
-    # the loaded nodes sit on the road plane (penalty penetration only)
+    # the loaded nodes sit on the road plane (the penalty's penetration is removed)
     act = basis.contact_nodes[fz[basis.contact_nodes] > 0]
     assert act.size >= 6
     np.testing.assert_allclose(
-        basis.nodes[act, 2], basis.road_z, atol=5e-5, err_msg="contact nodes on the road"
+        basis.nodes[act, 2], basis.road_z, rtol=0, atol=1e-9, err_msg="contact nodes on the road"
     )
     assert np.all(basis.nodes[:, 2] >= basis.road_z - 5e-5), "no node below the road"
 

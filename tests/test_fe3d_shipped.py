@@ -116,3 +116,26 @@ def test_shipped_loaded_matches_a_fresh_build():
         atol=1e-4,
         err_msg="static contact forces, N",
     )
+
+
+def test_shipped_loaded_contact_nodes_on_the_road():
+    """CONVENTIONS 5: the basis is linearised about the state with the loaded nodes on the
+    road, so the shipped positions carry no penalty penetration."""
+    model, _ = _shipped("fe3d_2750N.h5")
+    act = model.static_force[:, 2] > 0
+    assert act.sum() >= 50
+    np.testing.assert_allclose(
+        model.positions[act, 2], model.road_z, rtol=0, atol=1e-12, err_msg="loaded nodes"
+    )
+
+
+def test_flat_road_keeps_the_static_force():
+    """CONVENTIONS 5: on a flat road the shipped loaded tyre keeps f = f0."""
+    from contactsim import simulate
+
+    res = simulate("builtin:fe3d", "flat", speed_kmh=30, duration=2e-4)
+    model, _ = _shipped("fe3d_2750N.h5")
+    f0 = model.static_force[model.contact_index, 2]
+    f = np.asarray(res.node_force)
+    assert f.shape[-1] == f0.size, f.shape
+    np.testing.assert_allclose(f, np.broadcast_to(f0, f.shape), rtol=0, atol=1e-6)

@@ -836,6 +836,11 @@ def build_fe3d(
         bar.close()
     pts = tm.points
     nodes = pts + build.u_static
+    if build.static_force is not None:
+        # the penalty leaves the loaded nodes a few micrometres below the road: a
+        # regularisation artefact, not physics. The basis is the linearisation about the
+        # state with these nodes on the road (a flat road must give f = f0), so put them there
+        nodes[build.static_force[:, 2] > 0, 2] = build.road_z
     nodes_ref = pts + build.u_inflated
     theta_ref = np.arctan2(-nodes_ref[:, 0], -nodes_ref[:, 2])
     cn = build.contact_nodes
