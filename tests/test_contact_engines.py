@@ -298,3 +298,9 @@ def test_bad_inputs_give_clear_errors():
         simulate(unloaded, Flat(), duration=0.01)
     with pytest.raises(TypeError, match="height"):
         simulate(system, object(), duration=0.01)
+
+
+def test_tyre_options_rejected_for_a_contact_system():
+    system = synthetic_system(nx=4, ny=1, n_modes=4, load=100.0)
+    with pytest.raises(ValueError, match=r"options \['alpha'\] apply when a RollingTyre"):
+        simulate(system, Flat(), duration=3e-4, dt=1e-4, alpha=10.0)

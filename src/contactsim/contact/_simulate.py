@@ -137,6 +137,11 @@ def contact_system(
     if steady_convective:
         return _convective_system(tyre, speed_kmh, **tyre_kw)
     if isinstance(tyre, ContactSystem):
+        if tyre_kw:
+            raise ValueError(
+                f"options {sorted(tyre_kw)} apply when a RollingTyre is built; this "
+                "ContactSystem is already built: build it with those options"
+            )
         if speed_kmh is not None and abs(speed_kmh * KMH - tyre.speed) > 1e-9 * max(
             1.0, tyre.speed
         ):
