@@ -23,6 +23,7 @@ class StandInResult:
     node_xy: np.ndarray
     node_z: np.ndarray
     params: dict = field(default_factory=dict)
+    node_area: np.ndarray | None = None  # m^2 per contact node, as SimulationResult has
 
 
 def grid_xy(nx=11, ny=5, dx=0.01, dy=0.02):
@@ -212,4 +213,5 @@ def result_for(basis, nt=100, dt=1e-4, speed_kmh=60.0):
         node_xy=xy,
         node_z=z,
         params={"speed_kmh": speed_kmh, "road_z": basis.road_z},
+        node_area=None if basis.contact_area is None else np.asarray(basis.contact_area),
     )

@@ -305,3 +305,14 @@ def test_refined_ring_extruded_to_its_tread_width(tmp_path):
     radius = float(np.median(np.hypot(basis.nodes_ref[cn, 0], basis.nodes_ref[cn, 2])))
     expect = float(np.median(basis.contact_area)) / (radius * arc)
     np.testing.assert_allclose(np.ptp(v[:, 1]), expect, rtol=2e-2, err_msg="tread width")
+
+
+def test_pressure_from_the_results_own_node_area(tmp_path, result):
+    """No tyre given: the result's node_area still turns forces into pressures."""
+    from dataclasses import replace
+
+    res = replace(result, node_area=np.full(result.node_xy.shape[0], 0.01 * 0.02))
+    st = log_result(res, tmp_path / "area.rrd", max_frames=5, campbell_speeds_kmh=None)
+    assert st.colour_quantity == "pressure_Pa"
+    q = res.node_force[res.node_force > 0] / (0.01 * 0.02)
+    assert st.colour_range[1] > 0.5 * np.percentile(q, 99.0)

@@ -112,6 +112,10 @@ def _arrays(result: Any) -> dict[str, Any]:
         a[k] = np.asarray(_get(result, k), dtype=float)
     a["node_xy"] = np.asarray(_get(result, "node_xy"), dtype=float)
     a["node_z"] = np.asarray(_get(result, "node_z"), dtype=float)
+    area = (
+        result.get("node_area") if isinstance(result, dict) else getattr(result, "node_area", None)
+    )
+    a["node_area"] = None if area is None else np.asarray(area, dtype=float)
     params = _get(result, "params") if hasattr(result, "params") or isinstance(result, dict) else {}
     a["params"] = dict(params or {})
     t = a["t"]
@@ -656,7 +660,10 @@ def log_result(
         stats.notes.append("road_z not in result.params: the flat strip sits at min(node_z)")
     road_z = float(road_z)
 
-    node_area = mesh[3] if mesh is not None else None
+    # the result's own tributary areas first (a SimulationResult has them), else the tyre's
+    node_area = a["node_area"]
+    if node_area is None or node_area.shape != (nc,) or not np.all(node_area > 0):
+        node_area = mesh[3] if mesh is not None else None
     f = a["node_force"]
     if node_area is not None and np.all(node_area > 0):
         q = f / node_area
