@@ -316,3 +316,13 @@ def test_pressure_from_the_results_own_node_area(tmp_path, result):
     assert st.colour_quantity == "pressure_Pa"
     q = res.node_force[res.node_force > 0] / (0.01 * 0.02)
     assert st.colour_range[1] > 0.5 * np.percentile(q, 99.0)
+
+
+def test_auto_road_says_when_it_cannot_recreate_the_road(tmp_path, result):
+    from dataclasses import replace
+
+    res = replace(result, params={**result.params, "road": "<Road ISO 10844>"})
+    st = log_result(res, tmp_path / "auto.rrd", max_frames=3, campbell_speeds_kmh=None)
+    assert any("no road_spec" in n and "road=" in n for n in st.notes), st.notes
+    st = log_result(result, tmp_path / "flat.rrd", max_frames=3, campbell_speeds_kmh=None)
+    assert not any("road_spec" in n for n in st.notes), st.notes

@@ -249,7 +249,15 @@ def _auto_road(params: dict, speed):
     """The run's road from ``params["road_spec"]`` (written by ``contactsim simulate``), or
     None (flat strip) with a note saying why."""
     spec = params.get("road_spec")
-    if not spec or speed is None:
+    if not spec:
+        other = params.get("road")
+        if other is not None and str(other) != "flat":
+            return None, (
+                f"result.params has road {str(other)[:60]!r} but no road_spec to re-create it: "
+                "flat strip shown; pass road= (a Road, spec or h(xi, y)) to draw it"
+            )
+        return None, None
+    if speed is None:
         return None, None
     if str(spec) == "flat":
         return None, None
