@@ -75,3 +75,18 @@ def test_info_of_map_and_analytic(spec):
     p = run("info", spec)
     assert p.returncode == 0, p.stderr
     assert ("width" in p.stdout) if spec.endswith("map") else ("parameters" in p.stdout)
+
+
+def _no_nan(c):
+    raise ValueError(f"invalid JSON constant {c}")
+
+
+def test_info_of_a_zero_profile_is_valid_json(tmp_path):
+    f = tmp_path / "zero.csv"
+    f.write_text("".join(f"{0.5 * i},0\n" for i in range(1000)))
+    p = run("info", str(f), "--json")
+    assert p.returncode == 0, p.stderr
+    info = json.loads(p.stdout, parse_constant=_no_nan)  # -Infinity is not JSON
+    assert info["texture_level_db"] and all(v is None for v in info["texture_level_db"])
+    p = run("info", str(f))
+    assert p.returncode == 0 and "texture" in p.stdout, p.stderr

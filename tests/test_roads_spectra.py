@@ -162,3 +162,8 @@ def test_bad_inputs_of_synthesis_and_io(tmp_path):
     f.write_text("# only a comment\n")
     with pytest.raises(RoadError, match="no rows"):
         read_spectrum(f)
+
+
+def test_empty_band_level_is_none_in_as_dict():
+    d = road_texture_spectrum(Road(np.zeros(4000), DX)).as_dict()
+    assert d["texture_level_db"] and all(v is None for v in d["texture_level_db"])

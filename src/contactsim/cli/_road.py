@@ -7,11 +7,11 @@ files are in metres.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
 
+from ._common import emit_json
 from ._main import CLIError
 
 __all__ = ["register"]
@@ -171,7 +171,7 @@ def _info(args: argparse.Namespace) -> int:
         plot_road(road, args.plot, spike_alpha=alpha, mode=args.mode)
         info["plot"] = str(args.plot)
     if args.json:
-        print(json.dumps(info, default=_jsonable))
+        emit_json(info)
         return 0
     _print_info(info)
     return 0
@@ -212,7 +212,7 @@ def _print_info(info: dict) -> None:
     if info["texture_bands_mm"]:
         print("texture     band (mm)  level (dB re 1 um)")
         for b, lv in zip(info["texture_bands_mm"], info["texture_level_db"], strict=True):
-            print(f"            {b:9.3f}  {lv:6.1f}")
+            print(f"            {b:9.3f}  {'-' if lv is None else f'{lv:6.1f}':>6}")
 
 
 def _make(args: argparse.Namespace) -> int:
@@ -227,7 +227,7 @@ def _make(args: argparse.Namespace) -> int:
         for r in rows:
             print(f"{r['file']:24s} MPD {r['mpd_mm']:.3f} mm  {r['length_m']} m", file=sys.stderr)
         if args.json:
-            print(json.dumps(rows, default=_jsonable))
+            emit_json(rows)
         return 0
     if not args.out:
         raise CLIError("road make needs --out FILE (.npz/.h5 in m, .csv/.tsv in mm)")
@@ -277,7 +277,7 @@ def _make(args: argparse.Namespace) -> int:
     path = save_road(road, args.out)
     print(f"wrote {path} ({road!r})", file=sys.stderr)
     if args.json:
-        print(json.dumps(road.info(), default=_jsonable))
+        emit_json(road.info())
     return 0
 
 
@@ -286,7 +286,7 @@ def _list(args: argparse.Namespace) -> int:
 
     names = curated_names()
     if args.json:
-        print(json.dumps({"default": DEFAULT_ROAD, "curated": names}))
+        emit_json({"default": DEFAULT_ROAD, "curated": names})
         return 0
     if not names:
         raise CLIError("no roads/ folder with curated surfaces found (cwd or the package's)")
@@ -294,13 +294,3 @@ def _list(args: argparse.Namespace) -> int:
         mark = "  (default)" if n == DEFAULT_ROAD else ""
         print(f"{n:20s} {find_curated(n)}{mark}")
     return 0
-
-
-def _jsonable(v):
-    import numpy as np
-
-    if isinstance(v, np.generic):
-        return v.item()
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    return str(v)

@@ -142,9 +142,12 @@ class TextureSpectrum:
         return self.wavelength * 1e3
 
     def as_dict(self) -> dict[str, list]:
+        """JSON-ready bands (mm) and levels (dB); a level of an empty band (-inf) is None."""
         return {
             "texture_bands_mm": [round(float(v), 4) for v in self.wavelength_mm],
-            "texture_level_db": [round(float(v), 2) for v in self.level_db],
+            "texture_level_db": [
+                round(float(v), 2) if math.isfinite(v) else None for v in self.level_db
+            ],
         }
 
 
