@@ -132,6 +132,32 @@ def test_steady_convective_option(ring_loaded):
         )
 
 
+def test_steady_convective_relative_damping(ring_loaded):
+    """damping_form="relative" damps U0' - e_y x U0 (G1 - E): differs from the paper's
+    form and equals a direct projection of the load."""
+    from contactsim.contact._convective import steady_convective_displacement
+    from contactsim.rolling import RollingModel, RollingTyre
+    from contactsim.rolling._operators import circumferential_derivatives
+
+    model = RollingModel.from_basis(ring_loaded, nodes="contact")
+    ids = contact_system(RollingTyre.from_speed(model, 80.0)).grid.node_ids
+    u = {}
+    for form in ("paper", "relative"):
+        rt = RollingTyre.from_speed(model, 80.0, damping_form=form)
+        u[form] = steady_convective_displacement(ring_loaded, rt, ids)
+    U0 = np.asarray(ring_loaded.nodes, float) - np.asarray(ring_loaded.nodes_ref, float)
+    d1, d2, _ = circumferential_derivatives(ring_loaded, U0, 7)
+    vel = d1 - np.cross(np.array([0.0, 1.0, 0.0]), U0)
+    M = ring_loaded.mass_matrix()
+    phi = ring_loaded.modes.reshape(3 * ring_loaded.n_nodes, ring_loaded.n_modes)
+    W = rt.spin
+    q0 = -(W**2 * phi.T @ (M @ d2.ravel()) + W * rt.D_mod @ (phi.T @ (M @ vel.ravel())))
+    u_ref = ring_loaded.modes[ids, 2, :] @ np.linalg.solve(rt.K_tilde, q0)
+    scale = np.max(np.abs(u_ref))
+    np.testing.assert_allclose(u["relative"], u_ref, rtol=0, atol=1e-10 * scale)
+    assert np.max(np.abs(u["relative"] - u["paper"])) > 1e-3 * scale, "relative != paper"
+
+
 def test_sampled_road_coverage_and_engines_on_the_ring(ring_loaded):
     from contactsim.roads import Road
 

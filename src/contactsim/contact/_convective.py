@@ -7,8 +7,10 @@ frame) is accelerated and deformed, which adds the constant modal load
 
 ``q0 = -Phi^T (Omega^2 M U0'' + Omega C U0')``,  ``' = d/dTheta`` along the circumferential
 lines, with the modal damping ``Phi^T C = D_mod Phi^T M`` (Rayleigh, mass-normalised
-modes). Its steady response ``eta = K~^-1 q0`` moves the contact nodes by the constant
-``u_conv = Phi_c eta`` (m, +z up), which shifts the pressure centroid forward with damping
+modes); with ``damping_form="relative"`` the damped velocity is the one relative to the
+rotating material, ``U0' - e_y x U0`` (G1 - E, CONVENTIONS section 3). Its steady
+response ``eta = K~^-1 q0`` moves the contact nodes by the constant ``u_conv = Phi_c eta``
+(m, +z up), which shifts the pressure centroid forward with damping
 (the origin of rolling resistance). In the contact loop this is a constant offset of the
 gap, present from the static start onwards.
 """
@@ -34,7 +36,7 @@ def steady_convective_displacement(basis, tyre, node_ids, *, stencil: int = 7) -
     stencil : int
         Finite-difference stencil along the lines (as the M-ALE operators).
     """
-    from ..rolling._operators import circumferential_derivatives
+    from ..rolling._operators import circumferential_derivatives, cross_ey
 
     if tyre.model.omega.size != basis.n_modes or not np.allclose(tyre.model.omega, basis.omega):
         raise ValueError("the tyre was not reduced from this basis (different modes)")
@@ -43,9 +45,14 @@ def steady_convective_displacement(basis, tyre, node_ids, *, stencil: int = 7) -
     M = basis.mass_matrix()
     phi = basis.modes.reshape(3 * basis.n_nodes, basis.n_modes)
     p1 = phi.T @ (M @ d1.reshape(-1))
+    # damping of the velocity relative to the rotating material (CONVENTIONS 3: G1 - E)
+    if getattr(tyre, "damping_form", "paper") == "relative":
+        pd = phi.T @ (M @ (d1 - cross_ey(U0)).reshape(-1))
+    else:
+        pd = p1
     p2 = phi.T @ (M @ d2.reshape(-1))
     W = float(tyre.spin)
-    q0 = -(W**2 * p2 + W * (tyre.D_mod @ p1))
+    q0 = -(W**2 * p2 + W * (tyre.D_mod @ pd))
     eta = np.linalg.solve(tyre.K_tilde, q0)
     ids = np.asarray(node_ids, dtype=np.int64)
     return basis.modes[ids, 2, :] @ eta
