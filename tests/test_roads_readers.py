@@ -109,6 +109,9 @@ def test_save_load_roundtrip(tmp_path, suffix):
     assert_allclose(b.y, r.y, atol=1e-12)
     if suffix != ".csv":
         assert b.name == "rt" and b.provenance == "test"
+    if suffix == ".csv":  # a multi-line provenance stays one comment line
+        m = Road(r.z[0], r.spacing, name="a\nb", provenance="line 1\nline 2\r\nline 3\n")
+        assert_allclose(read_road(save_road(m, tmp_path / "m.csv")).z, m.z, atol=tol)
     c = read_road(save_road(Road(r.z[0], r.spacing), tmp_path / "c.npz", compact=True))
     assert_allclose(c.z, r.z[0], atol=0.5e-6, err_msg="int16 micrometre storage")
 

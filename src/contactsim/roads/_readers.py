@@ -691,7 +691,8 @@ def save_road(road: Road, path: str | Path, *, compact: bool = False) -> Path:
     elif suf in (".csv", ".tsv", ".txt"):
         sep = "\t" if suf == ".tsv" else ","
         x = road.x * 1e3
-        head = f"# {road.name}: {road.provenance}\n".replace("\n#", " ")
+        note = " ".join(f"{road.name}: {road.provenance}".splitlines())  # one comment line
+        head = f"# {note}\n"
         head += "# periodic\n" if road.periodic else ""
         if road.y is None:
             data = np.column_stack([x, road.z * 1e3])
