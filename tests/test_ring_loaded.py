@@ -157,3 +157,21 @@ def test_failure_names_step_and_remedy():
         build_loaded_ring(steps=0)
     with pytest.raises(RingLoadError, match="beyond the potential contact zone"):
         build_loaded_ring(load=8000.0, contact_half_angle=np.radians(10), n_modes=1)
+
+
+def test_rolling_radius_stencil_is_fornbergs():
+    """_rolling_radius uses rolling._fd.fornberg_weights: same as the Vandermonde solve."""
+    from contactsim.tyres.ring._loaded import _rolling_radius
+
+    rng = np.random.default_rng(3)
+    theta = np.sort(np.angle(np.exp(1j * (np.linspace(-np.pi, np.pi, 41)[:-1] + 0.003))))
+    theta[18:23] += rng.uniform(-0.01, 0.01, 5)
+    xz = np.column_stack([0.3 * np.sin(theta) + 0.01 * theta**3, -0.29 * np.cos(theta)])
+    i0 = int(np.argmin(np.abs(theta)))
+    idx = (i0 + np.arange(-2, 3)) % theta.size
+    h = np.unwrap(theta[idx]) - theta[i0]
+    rhs = np.zeros(5)
+    rhs[1] = 1.0
+    w = np.linalg.solve(np.vander(h, 5, increasing=True).T, rhs)
+    ref = float(np.linalg.norm(w @ xz[idx]))
+    np.testing.assert_allclose(_rolling_radius(theta, xz), ref, rtol=1e-12, atol=0)

@@ -23,6 +23,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ...basis import ModalBasis
+from ...rolling._fd import fornberg_weights
 from ._corot import CorotRing
 from ._linear import (
     DEFAULT_CONTACT_HALF_ANGLE,
@@ -43,24 +44,13 @@ class RingLoadError(ValueError):
     """The static loading of the ring failed; the message names the step and a remedy."""
 
 
-def _derivative_weights(x: np.ndarray, x0: float) -> np.ndarray:
-    """First-derivative weights at x0 on the points x (exact for polynomials of degree
-    len(x) - 1), from the Vandermonde system in shifted coordinates."""
-    h = x - x0
-    m = h.size
-    V = np.vander(h, m, increasing=True).T  # V[k, j] = h_j^k
-    rhs = np.zeros(m)
-    rhs[1] = 1.0
-    return np.linalg.solve(V, rhs)
-
-
 def _rolling_radius(theta: np.ndarray, xz: np.ndarray, points: int = 5) -> float:
     """|d x / d Theta| of the static line at Theta = 0 (m), CONVENTIONS section 3."""
     n = theta.size
     i0 = int(np.argmin(np.abs(theta)))
     idx = (i0 + np.arange(-(points // 2), points // 2 + 1)) % n
     th = np.unwrap(theta[idx])
-    w = _derivative_weights(th, float(theta[i0]))
+    w = fornberg_weights(float(theta[i0]), th, 1)[1]
     return float(np.linalg.norm(w @ xz[idx]))
 
 
