@@ -5,6 +5,8 @@ Coarse mesh (4 deg / 12 deg, 6 + 2x3 meridian elements, ~4k DOF) so the module r
 seconds; the physics numbers of the default mesh are in benchmarks/validate_fe3d.py.
 """
 
+import json
+
 import numpy as np
 import pytest
 
@@ -184,6 +186,36 @@ def test_static_checkpoint_restores_the_same_tyre(checkpoint, loaded):
     )
     np.testing.assert_array_equal(again.static_force, loaded[0].static_force)
     np.testing.assert_array_equal(again.nodes, loaded[0].nodes)
+
+
+def test_static_checkpoint_rejects_other_parameters(checkpoint, loaded, tmp_path):
+    """A checkpoint of another load (same mesh, same node count) or a damaged file is not
+    restored."""
+    from contactsim.tyres.fe3d._build import _restore_static
+    from contactsim.tyres.fe3d._cache import static_signature
+
+    sm = section_mesh(meridian_refinement=COARSE["meridian_refinement"])
+    with np.load(checkpoint) as z:
+        sig = str(z["params"])
+    stored = json.loads(sig)
+    assert stored["load_N"] == 2750.0 and stored["meridian_refinement"] == [6, 3]
+    other = static_signature(dict(stored, load_N=3000.0))
+    assert other != sig
+    assert _restore_static(checkpoint, sm, TyreMaterials(), 2e5, other) is None
+    partial = tmp_path / "partial.npz"
+    np.savez(partial, n_points=np.int64(1))
+    assert _restore_static(partial, sm, TyreMaterials(), 2e5, sig) is None
+    broken = tmp_path / "broken.npz"
+    broken.write_bytes(b"PK\x03\x04 not a zip archive")
+    assert _restore_static(broken, sm, TyreMaterials(), 2e5, sig) is None
+
+
+def test_cache_key_normalises_numbers():
+    from contactsim.tyres.fe3d._cache import cache_key
+
+    assert cache_key("fe3d", {"load_N": 2750}) == cache_key("fe3d", {"load_N": 2750.0})
+    assert cache_key("fe3d", {"n": True}) != cache_key("fe3d", {"n": 1})
+    cache_key("fe3d", {"load_N": float("nan"), "p": float("inf")})  # no crash
 
 
 def test_bad_input_messages():

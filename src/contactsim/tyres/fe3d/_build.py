@@ -17,12 +17,14 @@ import json
 import os
 import sys
 import time
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
 
+from ._cache import static_signature
 from ._geometry import REGIONS, TyreMesh, TyreSection, revolve_angles, revolve_section, section_mesh
 from ._materials import FibreNeoHooke, TyreMaterials
 
@@ -517,8 +519,9 @@ def _static(
     return build, model
 
 
-def _save_static(path: Path, build: FE3DBuild, model: _Model) -> None:
-    """Write the converged static state (atomically: a partial file is never left)."""
+def _save_static(path: Path, build: FE3DBuild, model: _Model, signature: str) -> None:
+    """Write the converged static state (atomically: a partial file is never left) with the
+    :func:`~._cache.static_signature` of the parameters that produced it."""
     tmp = path.with_name(path.name + ".partial.npz")
     sf = build.static_force
     np.savez(
@@ -532,18 +535,25 @@ def _save_static(path: Path, build: FE3DBuild, model: _Model) -> None:
         contact_nodes=build.contact_nodes,
         n_points=build.mesh.n_points,
         seconds=json.dumps(build.seconds),
+        params=signature,
     )
     tmp.replace(path)
 
 
-def _restore_static(path: Path, tm: TyreMesh, materials: TyreMaterials, pressure_Pa: float):
-    """The static state of a checkpoint on a fresh model, or None if it does not fit."""
+def _restore_static(
+    path: Path, tm: TyreMesh, materials: TyreMaterials, pressure_Pa: float, signature: str
+):
+    """The static state of a checkpoint on a fresh model, or None if it does not fit: a
+    matching node count is not enough (another load or material has the same mesh), the
+    stored parameter signature must equal ``signature``."""
+    keys = ("u_full", "u_inflated", "static_force", "road_z", "deflection", "load_curve")
+    keys += ("contact_nodes", "n_points", "seconds", "params")
     try:
         with np.load(path, allow_pickle=False) as z:
-            d = {k: z[k] for k in z.files}
-    except (OSError, ValueError):
+            d = {k: z[k] for k in keys}
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile):
         return None
-    if int(d["n_points"]) != tm.n_points:
+    if str(d["params"]) != signature or int(d["n_points"]) != tm.n_points:
         return None
     model = _Model(tm, materials, pressure_Pa)
     model.u[:] = d["u_full"]
@@ -801,6 +811,21 @@ def build_fe3d(
     inflation_steps = max(1, int(inflation_steps))
     section = section or TyreSection()
     materials = materials or TyreMaterials()
+    signature = static_signature(
+        dict(
+            load_N=load_N,
+            pressure_Pa=pressure_Pa,
+            contact_spacing_deg=contact_spacing_deg,
+            spacing_deg=spacing_deg,
+            contact_half_angle_deg=contact_half_angle_deg,
+            meridian_refinement=list(meridian_refinement),
+            load_steps=load_steps,
+            inflation_steps=inflation_steps,
+            force_rtol=force_rtol,
+            section=section,
+            materials=materials,
+        )
+    )
     t_start = time.perf_counter()
     bar = _Progress(progress, total=1 + inflation_steps + load_steps + 2)
     try:
@@ -811,7 +836,7 @@ def build_fe3d(
         bar.note(nodes=tm.n_points)
         restored = None
         if checkpoint is not None and Path(checkpoint).exists():
-            restored = _restore_static(Path(checkpoint), tm, materials, pressure_Pa)
+            restored = _restore_static(Path(checkpoint), tm, materials, pressure_Pa, signature)
         if restored is not None:
             build, model = restored
             bar.stage("static state from checkpoint", advance=inflation_steps + load_steps)
@@ -828,7 +853,7 @@ def build_fe3d(
                 bar,
             )
             if checkpoint is not None:
-                _save_static(Path(checkpoint), build, model)
+                _save_static(Path(checkpoint), build, model, signature)
         t_eig = time.perf_counter()
         omega, modes, M, asym, n_solves = _eigen(model, n_modes, max_frequency_hz, bar)
         build.seconds["eigen"] = time.perf_counter() - t_eig

@@ -22,6 +22,7 @@ __all__ = [
     "cached_build_fe3d",
     "full_params",
     "load_cached",
+    "static_signature",
 ]
 
 
@@ -40,10 +41,17 @@ def _canonical(params: dict[str, Any]) -> dict[str, Any]:
             v = list(v)
         if hasattr(v, "as_dict"):
             v = v.as_dict()
-        if isinstance(v, float) and v == int(v):
-            v = float(v)
+        if isinstance(v, int | float) and not isinstance(v, bool):
+            v = float(v)  # 4 and 4.0 are the same parameter (and NaN/Inf do not crash)
         out[k] = v
     return out
+
+
+def static_signature(params: dict[str, Any]) -> str:
+    """Canonical JSON of the static-solve parameters (``params`` without the mode count and
+    cut-off): what a static checkpoint is keyed by and must match on restore."""
+    static = {k: v for k, v in params.items() if k not in ("n_modes", "max_frequency_hz")}
+    return json.dumps(_canonical(static), sort_keys=True, default=str)
 
 
 def cache_key(builder: str, params: dict[str, Any]) -> str:
