@@ -88,3 +88,29 @@ def test_influence_symmetry_and_winkler_values():
         halfspace_compliance(g2, 5e6, 0.7)
     with pytest.raises(ValueError, match="single lateral line"):
         ContactGrid(xy=np.array([[0.0, 0.0], [1e-3, 0.0]]), z_static=np.zeros(2))
+
+
+def test_grid_lines_follow_the_model_section():
+    """from_model groups lines by the model's section, not by y gaps > 0.1 mm: a tread
+    line whose y wanders by 0.3 mm is still one line."""
+    from types import SimpleNamespace
+
+    x = np.arange(6) * 2e-3
+    y0 = np.array([0.0, 3e-4, 0.0, 3e-4, 0.0, 3e-4])
+    pos = np.zeros((13, 3))
+    pos[:6, 0], pos[:6, 1] = x, y0
+    pos[6:12, 0], pos[6:12, 1] = x, 5e-3
+    model = SimpleNamespace(
+        name="jitter",
+        contact_nodes=np.arange(12) + 100,
+        contact_index=np.arange(12),
+        positions=pos,
+        section=np.r_[np.zeros(6, int), np.ones(6, int), 7],
+    )
+    g = ContactGrid.from_model(model)
+    assert g.n_lines == 2
+    assert g.spacing == pytest.approx(2e-3)
+    np.testing.assert_allclose(g.cell_dx, 2e-3, rtol=1e-12)
+    np.testing.assert_allclose(g.cell_dy, 5e-3 - 1.5e-4, rtol=1e-12)
+    # without sections the y-gap rule is the fallback
+    assert ContactGrid(xy=pos[:12, :2], z_static=np.zeros(12)).n_lines == 3

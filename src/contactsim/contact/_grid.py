@@ -14,8 +14,12 @@ import numpy as np
 __all__ = ["ContactGrid", "road_heights", "check_road_covers", "default_xi0"]
 
 
-def _lines(y: np.ndarray, tol: float) -> list[np.ndarray]:
-    """Group node indices by lateral position (gaps > tol separate lines)."""
+def _lines(y: np.ndarray, tol: float, section: np.ndarray | None = None) -> list[np.ndarray]:
+    """Group node indices into circumferential lines: by ``section`` label when given
+    (ordered by mean y), else by lateral position (gaps > tol separate lines)."""
+    if section is not None:
+        groups = [np.flatnonzero(section == k) for k in np.unique(section)]
+        return sorted(groups, key=lambda idx: float(np.mean(y[idx])))
     order = np.argsort(y, kind="stable")
     ys = y[order]
     cuts = np.flatnonzero(np.diff(ys) > tol) + 1
@@ -54,7 +58,11 @@ class ContactGrid:
     node_ids : (nc,) int array, optional
         Basis node ids (for labels and files). Default ``arange(nc)``.
     line_tol : float
-        Nodes whose y differ by less than this (m) lie on one circumferential line.
+        Without ``section``: nodes whose y differ by less than this (m) lie on one
+        circumferential line.
+    section : (nc,) int array, optional
+        Circumferential line label of each node (the model's ``section``); when given it
+        defines the lines instead of the y gaps.
     """
 
     xy: np.ndarray
@@ -64,6 +72,7 @@ class ContactGrid:
     road_z: float | None = None
     node_ids: np.ndarray | None = None
     line_tol: float = 1e-4
+    section: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.xy = np.ascontiguousarray(self.xy, dtype=float)
@@ -76,6 +85,10 @@ class ContactGrid:
         self.f0 = np.zeros(nc) if self.f0 is None else np.ascontiguousarray(self.f0, float)
         if self.f0.shape != (nc,):
             raise ValueError(f"f0 must have shape ({nc},) (N per node), got {self.f0.shape}")
+        if self.section is not None:
+            self.section = np.ascontiguousarray(self.section, dtype=np.int64).ravel()
+            if self.section.shape != (nc,):
+                raise ValueError(f"section must have shape ({nc},), got {self.section.shape}")
         if self.node_ids is None:
             self.node_ids = np.arange(nc, dtype=np.int64)
         self.node_ids = np.ascontiguousarray(self.node_ids, dtype=np.int64)
@@ -105,7 +118,7 @@ class ContactGrid:
         nc = x.size
         dx = np.full(nc, np.nan)
         spacing = np.inf
-        lines = _lines(y, self.line_tol)
+        lines = _lines(y, self.line_tol, self.section)
         for idx in lines:
             o = idx[np.argsort(x[idx], kind="stable")]
             if o.size > 1:
@@ -141,6 +154,7 @@ class ContactGrid:
             )
         ci = np.asarray(model.contact_index, dtype=np.int64)
         pos = np.asarray(model.positions, dtype=float)[ci]
+        section = getattr(model, "section", None)
         f0 = None
         if getattr(model, "static_force", None) is not None:
             f0 = np.asarray(model.static_force, dtype=float)[ci, 2]
@@ -151,6 +165,7 @@ class ContactGrid:
             f0=f0,
             road_z=getattr(model, "road_z", None),
             node_ids=np.asarray(model.contact_nodes, dtype=np.int64),
+            section=None if section is None else np.asarray(section)[ci],
         )
 
     # ------------------------------------------------------------------ properties
