@@ -90,3 +90,16 @@ def test_info_of_a_zero_profile_is_valid_json(tmp_path):
     assert info["texture_level_db"] and all(v is None for v in info["texture_level_db"])
     p = run("info", str(f))
     assert p.returncode == 0 and "texture" in p.stdout, p.stderr
+
+
+@pytest.mark.parametrize("action", ["info", "make"])
+def test_spec_help_is_the_library_one(action):
+    from contactsim.roads import SPEC_HELP
+
+    env = {**os.environ, "PYTHONPATH": str(SRC), "COLUMNS": "100000"}  # no wrapping
+    p = subprocess.run(
+        [sys.executable, "-m", "contactsim", "road", action, "--help"],
+        capture_output=True, text=True, cwd=REPO, env=env, timeout=120,
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    assert SPEC_HELP in p.stdout

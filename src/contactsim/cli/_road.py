@@ -11,19 +11,11 @@ import math
 import sys
 from pathlib import Path
 
+from ..roads._spec import SPEC_HELP
 from ._common import emit_json
 from ._main import CLIError
 
 __all__ = ["register"]
-
-_SPEC = (
-    "road: 'flat', 'sine:amp=0.5mm,wl=10mm', 'step:h=5mm,x=0.2m', "
-    "'cleat:h=10mm,w=20mm,x=0.2m', 'iso8608:class=C,length=100m,seed=1', "
-    "'texture:preset=sma-0-11,length=11m,seed=1,mpd=1.1mm', a file (.csv/.tsv/.txt x,z "
-    "or x,y,z in mm, .asc in mm, .npz/.h5 in m, CAPTIF .dat) or a curated name "
-    "(e.g. sma-0-11, roads/captif-chipseal). Lengths in specs take mm/m/um; bare numbers "
-    "are mm"
-)
 
 
 def register(subparsers) -> None:
@@ -42,7 +34,7 @@ def register(subparsers) -> None:
         description="Analyse a road: MPD per ISO 13473-1, texture level spectrum in "
         "1/3-octave wavelength bands (dB re 1 um), ISO 8608 class.",
     )
-    pi.add_argument("spec", help=_SPEC)
+    pi.add_argument("spec", help=SPEC_HELP)
     pi.add_argument("--json", action="store_true", help="print one JSON object")
     pi.add_argument("--plot", metavar="FILE", help="write a figure (png/pdf/svg)")
     pi.add_argument(
@@ -70,7 +62,7 @@ def register(subparsers) -> None:
         "(--spectrum, random phase, optional MPD calibration), or (re)build the curated "
         "library (--library DIR).",
     )
-    pm.add_argument("spec", nargs="?", help=_SPEC)
+    pm.add_argument("spec", nargs="?", help=SPEC_HELP)
     pm.add_argument("--out", metavar="FILE", help="output file (.npz, .h5, .csv, .tsv)")
     pm.add_argument(
         "--spectrum",
