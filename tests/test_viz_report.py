@@ -272,3 +272,69 @@ def test_one_campbell_plotter(tmp_path):
     g = np.zeros((20, 1, 1))
     path = plot_green(t, g, [(1, "z")], [(1, "z")], tmp_path / "g.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_study_passes_one_model_per_tyre_to_the_contact_runner(tmp_path):
+    from contactsim.rolling import RollingModel
+
+    u, lo = analytic_ring(n_max=6), analytic_ring(n_max=6, f0=70.0, df=11.0)
+    seen = []
+
+    def runner(tyre, road, speed_kmh, duration, dt, load_N):
+        seen.append((tyre, speed_kmh))
+        t = np.arange(400) * dt
+        return _result_with_force(t, load_N + np.sin(2 * np.pi * 300 * t))
+
+    cfg = StudyConfig(
+        unloaded=u,
+        loaded=lo,
+        heavy=None,
+        heavy_load_N=None,
+        contact_speeds_kmh=(60.0, 100.0),
+        max_frequency_hz=None,
+    )
+    run_paper_study(tmp_path, cfg, progress=False, contact_runner=runner)
+    assert len(seen) == 4 and all(isinstance(m, RollingModel) for m, _ in seen)
+    assert seen[0][0] is seen[1][0] and seen[2][0] is seen[3][0] and seen[0][0] is not seen[2][0]
+    assert (tmp_path / "contact_force_spectra.png").stat().st_size > 0
+
+
+def test_default_runner_loads_only_unloaded_tyres(monkeypatch):
+    import contactsim.contact as contact
+    from contactsim.viz._report import _default_runner
+
+    calls = []
+    monkeypatch.setattr(contact, "simulate", lambda tyre, road, **kw: calls.append(kw))
+    run = _default_runner()
+
+    class Tyre:
+        static_force = None
+
+    run(Tyre(), "flat", 60.0, 0.01, 1e-4, 2750.0)
+    Tyre.static_force = np.array([[0.0, 0.0, 2750.0]])
+    run(Tyre(), "flat", 60.0, 0.01, 1e-4, 2750.0)
+    assert calls[0]["load"] == 2750.0 and "load" not in calls[1]
+
+
+def test_unknown_speed_names_the_configured_spins(tmp_path):
+    cfg = StudyConfig(
+        unloaded=analytic_ring(n_max=4),
+        loaded=analytic_ring(n_max=4, f0=70.0),
+        heavy=None,
+        heavy_load_N=None,
+        speeds_kmh=(0.0, 70.0),
+        contact_speeds_kmh=(),
+        max_frequency_hz=None,
+    )
+    with pytest.raises(ValueError, match=r"70 km/h.*0, 60, 100"):
+        run_paper_study(tmp_path, cfg, progress=False)
+
+
+def test_truncated_model_does_not_carry_full_diagnostics():
+    from contactsim.rolling import RollingModel
+    from contactsim.viz._report import truncate_modes
+
+    model = RollingModel.from_basis(analytic_ring(n_max=6))
+    cut, dropped = truncate_modes(model, 200.0)
+    assert dropped > 0 and cut.diagnostics["kept_modes"] == cut.omega.size
+    assert cut.diagnostics["full_model_diagnostics"] == model.diagnostics

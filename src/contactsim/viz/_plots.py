@@ -143,7 +143,7 @@ def fig4(path, speed_f: dict, *, n: int = 60, spin: dict | None = None) -> str:
     return _save(fig, path)
 
 
-def green_grid(path, t, greens: dict, *, title: str = "", spin: dict | None = None) -> str:
+def green_grid(path, t, greens: dict, *, title: str = "") -> str:
     """Paper Figs. 6/7: g11, g22, g33, g44, g31, g41 (m/(N s)) vs time (ms), one line per
     speed, the same vertical scale in every panel; ``greens[speed_kmh][name] -> g(t)``."""
     plt = _plt()

@@ -606,6 +606,12 @@ def truncate_modes(tyre, max_frequency_hz: float | None):
             S2=tyre.S2[:k, :k],
             E=tyre.E[:k, :k],
             phi=tyre.phi[:, :, :k],
+            # the operator diagnostics describe the full model, not these k modes
+            diagnostics={
+                "truncated_from_modes": int(f.size),
+                "kept_modes": k,
+                "full_model_diagnostics": dict(getattr(tyre, "diagnostics", {}) or {}),
+            },
         )
     else:
         out = dataclasses.replace(tyre, omega=tyre.omega[:k], modes=tyre.modes[:, :, :k])
@@ -740,7 +746,7 @@ def run_paper_study(
         speed_f[name], greens[name] = {}, {}
         for v in cfg.speeds_kmh:
             try:
-                rt = RollingTyre(model, spin=cfg.spin[float(v)], alpha=cfg.alpha, beta=cfg.beta)
+                rt = RollingTyre(model, spin=_spin(cfg, v), alpha=cfg.alpha, beta=cfg.beta)
             except UnstablePoleError as exc:
                 notes.append(f"{name} tyre at {v:g} km/h: {exc} -- that speed is left out")
                 continue
@@ -758,9 +764,7 @@ def run_paper_study(
     files.append(_plots.fig4(out / "fig4_eigen_speed.png", speed_f, n=cfg.n_fig4, spin=cfg.spin))
     tick("fig4")
     for name, fig in (("unloaded", "fig6_green_unloaded.png"), ("loaded", "fig7_green_loaded.png")):
-        files.append(
-            _plots.green_grid(out / fig, t, greens[name], title=f"{name} tyre", spin=cfg.spin)
-        )
+        files.append(_plots.green_grid(out / fig, t, greens[name], title=f"{name} tyre"))
     tick("green")
 
     # contact forces
@@ -772,11 +776,17 @@ def run_paper_study(
         else:
             load = float(getattr(tyres["loaded"], "load_N", None) or 2750.0)
             metrics["contact"] = {}
+            from ..rolling import RollingModel
+
             for name, tyre in tyres.items():
                 metrics["contact"][name] = {}
+                # reduce a basis once per tyre, not once per speed inside simulate
+                model = (
+                    tyre if hasattr(tyre, "G1") else RollingModel.from_basis(tyre, nodes="contact")
+                )
                 for v in cfg.contact_speeds_kmh:
                     res = runner(
-                        tyre, cfg.road, float(v), cfg.contact_duration, cfg.contact_dt, load
+                        model, cfg.road, float(v), cfg.contact_duration, cfg.contact_dt, load
                     )
                     runs[(name, float(v))] = res
                     metrics["contact"][name][float(v)] = contact_metrics(
@@ -833,10 +843,23 @@ def _default_runner():
         return None
 
     def run(tyre, road, speed_kmh, duration, dt, load_N):
-        kw = {} if getattr(tyre, "is_loaded", False) else {"load": load_N}
+        sf = getattr(tyre, "static_force", None)  # a loaded basis/model brings its own load
+        kw = {} if sf is not None and np.any(np.asarray(sf) != 0) else {"load": load_N}
         return simulate(tyre, road, speed_kmh=speed_kmh, duration=duration, dt=dt, **kw)
 
     return run
+
+
+def _spin(cfg, v) -> float:
+    """The configured spin (rad/s) of speed v (km/h), or a ValueError naming the speeds."""
+    try:
+        return float(cfg.spin[float(v)])
+    except KeyError:
+        known = ", ".join(f"{k:g}" for k in sorted(cfg.spin))
+        raise ValueError(
+            f"no spin (rad/s) configured for {float(v):g} km/h: StudyConfig.spin has "
+            f"{known} km/h; add {float(v):g} to spin or drop it from speeds_kmh"
+        ) from None
 
 
 def _load_labels(tyres, heavy):
@@ -876,7 +899,7 @@ def _summary_md(cfg, metrics, verdicts, notes, files, timings, seconds, tyres, h
     L.append("")
     L.append(
         "Speeds use the paper's spin values, not V/R: "
-        + ", ".join(f"{v:g} km/h -> Omega = {cfg.spin[float(v)]:g} rad/s" for v in cfg.speeds_kmh)
+        + ", ".join(f"{v:g} km/h -> Omega = {_spin(cfg, v):g} rad/s" for v in cfg.speeds_kmh)
         + " (the paper's own pairs imply R = 0.299 m and 0.316 m). Rayleigh damping "
         f"alpha = {cfg.alpha:g} 1/s, beta = {cfg.beta:g} s; Green's functions at dt = "
         f"{cfg.dt:g} s over 0-{cfg.duration:g} s, vertical (z) excitation and response."
