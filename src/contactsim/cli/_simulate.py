@@ -5,15 +5,18 @@ from __future__ import annotations
 
 import sys
 
+from .._config import DEFAULT_TREAD_MODULUS, DEFAULT_TREAD_THICKNESS
+from ..roads import DEFAULT_ROAD
 from ._main import CLIError
 
 __all__ = ["register"]
 
+# DEFAULT_ROAD (the curated road of the main job) comes from contactsim.roads, which the
+# parser imports anyway for SPEC_HELP: no extra start-up cost.
+
 #: static load applied to an unloaded basis when neither --load-n nor --deflection-mm is
 #: given: the paper's 2750 N
 DEFAULT_LOAD_N = 2750.0
-#: the curated road of the main job (kept in sync with contactsim.roads.DEFAULT_ROAD)
-DEFAULT_ROAD = "sma-0-11"
 
 
 def register(subparsers) -> None:
@@ -54,14 +57,15 @@ def register(subparsers) -> None:
     p.add_argument(
         "--tread-modulus-mpa",
         type=float,
-        default=5.0,
-        help="tread rubber Young's modulus, MPa (default 5)",
+        default=DEFAULT_TREAD_MODULUS / 1e6,
+        help=f"tread rubber Young's modulus, MPa (default {DEFAULT_TREAD_MODULUS / 1e6:g})",
     )
     p.add_argument(
         "--tread-thickness-mm",
         type=float,
-        default=8.0,
-        help="tread thickness, mm (default 8; Winkler k = E/h = 6.25e8 N/m^3)",
+        default=DEFAULT_TREAD_THICKNESS * 1e3,
+        help=f"tread thickness, mm (default {DEFAULT_TREAD_THICKNESS * 1e3:g}; Winkler k = E/h "
+        f"= {DEFAULT_TREAD_MODULUS / DEFAULT_TREAD_THICKNESS:.3g} N/m^3)",
     )
     p.add_argument(
         "--load-n",
