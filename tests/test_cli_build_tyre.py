@@ -73,9 +73,21 @@ def test_build_tyre_fe3d_json_files_and_cache(tmp_path):
 def test_build_tyre_errors_are_clear(tmp_path):
     p = _run(["fe3d", "--load", "-5", "--quiet"], tmp_path)
     assert p.returncode == 2
-    assert "--load must be >= 0 N" in p.stderr
+    assert "--load must be a finite number >= 0 N" in p.stderr
     p = _run(["fe3d", "--out", str(tmp_path / "x.txt"), "--quiet"], tmp_path)
     assert p.returncode == 2 and ".h5" in p.stderr
+    for opt, bad, msg in (
+        ("--load", "nan", "--load must be a finite number >= 0 N"),
+        ("--pressure", "inf", "--pressure must be a finite number > 0 Pa"),
+        ("--pressure", "0", "--pressure must be a finite number > 0 Pa"),
+        ("--modes", "0", "--modes must be a positive integer"),
+        ("--max-freq", "nan", "--max-freq must be a finite number > 0 Hz"),
+    ):
+        p = _run(["fe3d", opt, bad, "--quiet"], tmp_path)
+        assert p.returncode == 2 and msg in p.stderr, (opt, bad, p.stderr)
+    # RollingModel.save writes HDF5: an .npz --model-out is refused before building
+    p = _run(["fe3d", "--model-out", str(tmp_path / "m.npz"), "--quiet"], tmp_path)
+    assert p.returncode == 2 and "--model-out" in p.stderr and ".h5" in p.stderr, p.stderr
     p = _run(["fe3d", "--help"], tmp_path)
     assert p.returncode == 0 and "N" in p.stdout and "Pa" in p.stdout and "deg" in p.stdout
 

@@ -7,12 +7,29 @@ parameters and the package version) in ``$CONTACTSIM_CACHE_DIR`` or ``~/.cache/c
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
 
 from ._main import CLIError
 
-__all__ = ["register", "summary_from_basis"]
+__all__ = ["FE3D_DEFAULT_MODES", "fe3d_params", "register", "summary_from_basis"]
+
+
+#: ``--modes`` of ``build-tyre fe3d`` when not given: the shipped data's mode count.
+FE3D_DEFAULT_MODES = 600
+
+
+def _modes(text: str):
+    """``--modes``: a positive integer, or "all" (None: every mode up to --max-freq)."""
+    import argparse
+
+    if text.strip().lower() == "all":
+        return "all"
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer or 'all': {text!r}") from None
 
 
 def register(subparsers) -> None:
@@ -31,15 +48,18 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--modes",
-        type=int,
+        type=_modes,
         default=None,
-        help="number of modes (default: fe3d all up to --max-freq Hz; ring its own default)",
+        help=f"number of modes, or 'all' for fe3d: every mode up to --max-freq (about 770). "
+        f"Default: fe3d {FE3D_DEFAULT_MODES}, the paper's count and that of the shipped "
+        "builtin:fe3d data, so a default build reproduces it (and shares its cache entry); "
+        "ring its own default",
     )
     p.add_argument(
         "--max-freq",
         type=float,
         default=800.0,
-        help="fe3d cut-off when --modes is not given, Hz (default 800)",
+        help="fe3d cut-off with --modes all, Hz (default 800)",
     )
     p.add_argument(
         "--contact-spacing",
@@ -105,14 +125,14 @@ def summary_from_basis(basis, seconds: float, n_dof: int | None = None) -> dict:
     }
 
 
-def _build_fe3d(args):
-    from ..tyres.fe3d import build_fe3d
-    from ..tyres.fe3d._cache import cached_build_fe3d
-
-    params = dict(
+def fe3d_params(args) -> dict:
+    """The :func:`~contactsim.tyres.fe3d.build_fe3d` parameters of parsed ``build-tyre fe3d``
+    arguments."""
+    modes = FE3D_DEFAULT_MODES if args.modes is None else args.modes
+    return dict(
         load_N=args.load,
         pressure_Pa=args.pressure,
-        n_modes=args.modes,
+        n_modes=None if modes == "all" else modes,
         contact_spacing_deg=args.contact_spacing,
         spacing_deg=args.spacing,
         contact_half_angle_deg=args.contact_half_angle,
@@ -120,6 +140,13 @@ def _build_fe3d(args):
         max_frequency_hz=args.max_freq,
         load_steps=args.load_steps,
     )
+
+
+def _build_fe3d(args):
+    from ..tyres.fe3d import build_fe3d
+    from ..tyres.fe3d._cache import cached_build_fe3d
+
+    params = fe3d_params(args)
     if args.no_cache:
         basis, info = build_fe3d(**params, progress=not args.quiet, return_info=True)
         info["cache"] = {"hit": False, "key": None, "path": None}
@@ -144,19 +171,28 @@ def _build_ring(args):
     return basis, summary
 
 
+def _check_args(args) -> None:
+    """Reject bad values with a message naming the option and its unit."""
+    if not (math.isfinite(args.load) and args.load >= 0):
+        raise CLIError(f"--load must be a finite number >= 0 N, got {args.load}")
+    if not (math.isfinite(args.pressure) and args.pressure > 0):
+        raise CLIError(f"--pressure must be a finite number > 0 Pa, got {args.pressure}")
+    if not (math.isfinite(args.max_freq) and args.max_freq > 0):
+        raise CLIError(f"--max-freq must be a finite number > 0 Hz, got {args.max_freq}")
+    if args.modes == "all":
+        if args.kind != "fe3d":
+            raise CLIError("--modes all is for fe3d only; give a number of modes")
+    elif args.modes is not None and args.modes < 1:
+        raise CLIError(f"--modes must be a positive integer or 'all', got {args.modes}")
+    if args.out and not str(args.out).endswith((".h5", ".hdf5", ".npz")):
+        raise CLIError(f"--out {args.out!r} must end in .h5, .hdf5 or .npz")
+    # RollingModel.save writes HDF5 whatever the suffix: an .npz name would lie
+    if args.model_out and not str(args.model_out).endswith((".h5", ".hdf5")):
+        raise CLIError(f"--model-out {args.model_out!r} must end in .h5 or .hdf5 (HDF5)")
+
+
 def handler(args) -> int:
-    if args.load < 0:
-        raise CLIError(f"--load must be >= 0 N, got {args.load}")
-    if args.pressure <= 0:
-        raise CLIError(f"--pressure must be > 0 Pa, got {args.pressure}")
-    if args.modes is not None and args.modes < 1:
-        raise CLIError(f"--modes must be a positive integer, got {args.modes}")
-    for opt in ("out", "model_out"):
-        path = getattr(args, opt)
-        if path and not str(path).endswith((".h5", ".hdf5", ".npz")):
-            raise CLIError(
-                f"--{opt.replace('_', '-')} {path!r} must end in .h5 (or .npz for --out)"
-            )
+    _check_args(args)
     basis, info = _build_fe3d(args) if args.kind == "fe3d" else _build_ring(args)
     if args.out:
         basis.save(args.out)
