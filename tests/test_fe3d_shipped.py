@@ -4,9 +4,9 @@ Affordable in CI: the *unloaded* default tyre is rebuilt on the same 0.8/4 deg m
 few modes (inflation + 20 eigenpairs, ~40 s) and compared with the shipped
 ``fe3d_unloaded.h5``: lowest frequencies and the eigenvalues of G1 restricted to the shared
 modes (CONVENTIONS 7: modes themselves are compared only through invariants). The *loaded*
-shipped model is checked for its provenance (the parameters ``build-tyre fe3d`` uses) and
-its invariants; its full rebuild (~130 s on 2 cores: it passed) runs only with
-``CONTACTSIM_FE3D_FULL=1`` because it exceeds the CI budget of this module.
+shipped model is checked for its provenance (the parameters ``build-tyre fe3d`` uses by
+default), its invariants and CONVENTIONS 5 (flat road: f = f0), and is rebuilt too: the
+whole loaded static path with few modes (~130 s on 2 cores, the suite's longest test).
 """
 
 import json
@@ -16,7 +16,7 @@ import pytest
 
 from contactsim.tyres.fe3d import TyreMaterials, TyreSection, build_fe3d
 from contactsim.tyres.fe3d._builtin import DEFAULT_BUILDS, data_path
-from contactsim.tyres.fe3d._cache import full_params
+from contactsim.tyres.fe3d._cache import cache_key, full_params
 
 
 def _shipped(name):
@@ -65,12 +65,21 @@ def test_shipped_provenance_is_the_cli_default(name):
     assert path.stat().st_size < 20e6, f"{name} is {path.stat().st_size / 1e6:.1f} MB"
     prov = json.loads(model.provenance)
     want = full_params(DEFAULT_BUILDS[name])
+    # what `contactsim build-tyre fe3d --load L` with every other option at its default
+    # builds: the shipped file must be that build (same parameters, same cache key)
+    from contactsim.cli._build_tyre import fe3d_params
+    from contactsim.cli._main import build_parser
+
+    load = DEFAULT_BUILDS[name]["load_N"]
+    args = build_parser().parse_args(["build-tyre", "fe3d", "--load", repr(load)])
+    cli = full_params(fe3d_params(args))
+    assert cache_key("fe3d", cli) == cache_key("fe3d", want), f"{name}: CLI default differs"
     got = prov["parameters"]
     assert prov["section"] == TyreSection().as_dict(), f"{name}: section geometry changed"
     assert prov["materials"] == json.loads(json.dumps(TyreMaterials().as_dict())), (
         f"{name}: materials changed since the data was built; rebuild it with build-tyre"
     )
-    for k, v in want.items():
+    for k, v in cli.items():
         if k in ("section", "materials"):
             continue
         v = list(v) if isinstance(v, tuple) else v
