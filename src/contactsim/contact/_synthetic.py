@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
 from ._grid import ContactGrid
 from ._simulate import ContactSystem
@@ -40,24 +39,17 @@ class SyntheticModal:
         return M, Nf
 
 
-def modal_factors(phi, Dt, Kt, *, imag_tol=1e-9):
+def modal_factors(phi, Dt, Kt, *, cluster_tol=1e-6):
     """Poles and factors ``(s, L, R)`` with ``g(t) = 2 Re(L diag(exp(s t)) R)`` for the
-    modal system ``eta'' + Dt eta' + Kt eta = phi^T f`` (CONVENTIONS section 4)."""
-    n = Kt.shape[0]
-    A = np.block([[Dt, np.eye(n)], [np.eye(n), np.zeros((n, n))]])
-    B = np.block([[Kt, np.zeros((n, n))], [np.zeros((n, n)), -np.eye(n)]])
-    s, VL, V = sla.eig(-B, A, left=True)
-    W = VL.conj()
-    a = np.einsum("ir,ij,jr->r", W, A, V)
-    L = phi @ V[:n]  # y = [eta, eta']: displacement half on top
-    R = (W[:n].T @ phi.T) / a[:, None]
-    scale = np.maximum(np.abs(s), 1.0)
-    keep_pair = s.imag > imag_tol * scale
-    real = np.abs(s.imag) <= imag_tol * scale
-    s = np.concatenate([s[keep_pair], s[real].real.astype(complex)])
-    L = np.concatenate([L[:, keep_pair], L[:, real].real.astype(complex)], axis=1)
-    R = np.concatenate([R[keep_pair], 0.5 * R[real].real.astype(complex)], axis=0)
-    return s, L, R
+    modal system ``eta'' + Dt eta' + Kt eta = phi^T f`` (CONVENTIONS section 4), by the
+    same state-space eigensolution as :class:`contactsim.rolling.RollingTyre` (pole
+    clusters biorthonormalised, real poles at weight 1/2)."""
+    from ..rolling._tyre import _solve
+
+    e = _solve(Dt, Kt, cluster_tol)
+    L = phi @ e.V_top
+    R = e.scale[:, None] * (e.U_bot.conj().T @ phi.T)
+    return e.poles, L, R
 
 
 def synthetic_system(
