@@ -93,3 +93,18 @@ def test_log_rerun_delegates_to_viz(tmp_path):
     else:
         with pytest.raises(ImportError, match="log_result"):
             r.log_rerun(tmp_path / "run.rrd")
+
+
+def test_third_octave_default_bands_are_resolved():
+    """Default bands follow the roads' resolved-band rule: upper edge <= 0.8 Nyquist and
+    at least 4 FFT bins per band; explicit f_min / f_max keep bands by centre."""
+    from contactsim.roads._spectra import band_edges
+
+    r = _result(nt=2000, dt=1e-4)
+    fc, _, _ = r.third_octave_spectrum()
+    lo, hi = band_edges(fc)
+    assert np.all(hi <= 0.8 * 0.5 / 1e-4), "upper edge within 0.8 Nyquist"
+    assert np.all((hi - lo) * 2000 * 1e-4 >= 4), "at least 4 bins per band"
+    assert fc[-1] == pytest.approx(10**3.5) and fc[0] == pytest.approx(10**2.0)
+    fc2, _, _ = r.third_octave_spectrum(f_min=5.0, f_max=5000.0)
+    np.testing.assert_allclose(fc2, third_octave_bands(5.0, 5000.0))

@@ -41,10 +41,13 @@ _ARRAYS = (
 
 
 def third_octave_bands(f_min: float, f_max: float) -> np.ndarray:
-    """Base-10 one-third-octave band centres ``10^(k/10)`` Hz covering [f_min, f_max]."""
+    """Base-10 one-third-octave band centres ``10^(k/10)`` Hz covering [f_min, f_max]
+    (the centres of ``contactsim.roads._spectra.third_octave_centres``)."""
+    from .roads._spectra import third_octave_centres
+
     k0 = int(np.ceil(10 * np.log10(f_min)))
     k1 = int(np.floor(10 * np.log10(f_max)))
-    return 10.0 ** (np.arange(k0, k1 + 1) / 10.0)
+    return third_octave_centres(np.arange(k0, k1 + 1))
 
 
 @dataclass(eq=False)
@@ -161,7 +164,10 @@ class SimulationResult:
         detrend : bool
             Remove the mean force first (default True).
         f_min, f_max : float, optional
-            Band range, Hz (default: from 1/duration to the Nyquist frequency).
+            Band range, Hz, by band centre. Without them only the bands the data resolve
+            are kept, the rule of :func:`contactsim.roads.texture_spectrum`: without
+            ``f_min`` a band needs at least 4 FFT bins (width >= 4 / duration), without
+            ``f_max`` its upper edge must be <= 0.8 x the Nyquist frequency.
 
         Returns
         -------
@@ -185,11 +191,18 @@ class SimulationResult:
         power[1:] *= 2.0
         if n % 2 == 0:
             power[-1] /= 2.0
+        from .roads._spectra import _MIN_BINS, band_edges
+
         f_lo = f_min if f_min is not None else max(1.0 / (n * dt), freqs[1])
         f_hi = f_max if f_max is not None else freqs[-1]
         centres = third_octave_bands(f_lo, f_hi)
-        lo = centres * 10 ** (-0.05)
-        hi = centres * 10 ** (0.05)
+        lo, hi = band_edges(centres)
+        ok = np.ones(centres.size, dtype=bool)
+        if f_min is None:
+            ok &= (hi - lo) * (n * dt) >= _MIN_BINS
+        if f_max is None:
+            ok &= hi <= 0.8 * 0.5 / dt
+        centres, lo, hi = centres[ok], lo[ok], hi[ok]
         rms = np.array(
             [np.sqrt(power[(freqs >= a) & (freqs < c)].sum()) for a, c in zip(lo, hi, strict=True)]
         )
