@@ -25,7 +25,7 @@ SPEC_HELP = (
     "'texture:preset=sma-0-11,length=11m,seed=1[,mpd=1.1mm]'; a file (.csv/.tsv/.txt "
     "x,z or x,y,z in mm; .asc grid in mm; .npz/.h5 in m; CAPTIF .dat); or a curated name "
     "from roads/ (e.g. 'dac-0-11', 'roads/captif-chipseal'). Lengths take mm, m or um; "
-    "a bare number is mm."
+    "a bare number is mm, except a road's length=, which needs its unit."
 )
 
 _UNITS = {"mm": 1e-3, "m": 1.0, "um": 1e-6, "µm": 1e-6, "cm": 1e-2, "km": 1e3}
@@ -45,6 +45,31 @@ def parse_length(text: str, what: str = "length") -> float:
     if unit not in _UNITS:
         raise RoadError(f"unknown unit {unit!r} in {what} {text!r}: use mm, m or um")
     return float(m.group(1)) * _UNITS[unit]
+
+
+def _road_length(kind: str, text: str) -> float:
+    """``length=`` of a synthetic spec, m. It needs its unit: by the bare-number rule
+    ``length=100`` would be a 0.1 m road, almost always metres meant."""
+    m = _NUM.match(str(text))
+    if m and not m.group(2):
+        mm = float(m.group(1)) * 1e-3
+        raise RoadError(
+            f"{kind} spec: length={text.strip()} has no unit; a bare number is mm, which "
+            f"would be a {mm:.6g} m road. Give the unit: length={text.strip()}m (or "
+            f"{text.strip()}mm if you mean {mm:.6g} m)"
+        )
+    return parse_length(text, "length")
+
+
+def _seed(kind: str, text: str) -> int:
+    """``seed=`` of a synthetic spec: a non-negative integer."""
+    try:
+        seed = int(text.strip())
+    except ValueError:
+        seed = -1
+    if seed < 0:
+        raise RoadError(f"{kind} spec: seed must be a non-negative integer, got {text!r}")
+    return seed
 
 
 def _params(kind: str, body: str, allowed: dict[str, str]) -> dict[str, str]:
@@ -163,12 +188,12 @@ def road_from_spec(spec: str | Road) -> Road:
         _need("iso8608", p, "cls")
         kw = {}
         if "length" in p:
-            kw["length"] = parse_length(p["length"], "length")
+            kw["length"] = _road_length("iso8608", p["length"])
         if "dx" in p:
             kw["spacing"] = parse_length(p["dx"], "dx")
         if "nmax" in p:
             kw["n_max"] = float(p["nmax"])
-        return iso8608_road(p["cls"], seed=int(p.get("seed", "0")), **kw)
+        return iso8608_road(p["cls"], seed=_seed("iso8608", p.get("seed", "0")), **kw)
     if kind_l == "texture":
         from ._synthesis import texture_road
 
@@ -188,13 +213,15 @@ def road_from_spec(spec: str | Road) -> Road:
         )
         _need("texture", p, "preset")
         kw = {}
-        for key, arg in (("length", "length"), ("dx", "spacing"), ("mpd", "target_mpd")):
+        if "length" in p:
+            kw["length"] = _road_length("texture", p["length"])
+        for key, arg in (("dx", "spacing"), ("mpd", "target_mpd")):
             if key in p:
                 kw[arg] = parse_length(p[key], key)
         for key, arg in (("width", "width"), ("dy", "dy"), ("lc", "lateral_correlation")):
             if key in p:
                 kw[arg] = parse_length(p[key], key)
-        return texture_road(p["preset"], seed=int(p.get("seed", "0")), **kw)
+        return texture_road(p["preset"], seed=_seed("texture", p.get("seed", "0")), **kw)
 
     from ._readers import read_road
 
