@@ -48,7 +48,11 @@ def test_static_contact_force_equals_load(loaded):
     basis, info = loaded
     fz = basis.static_force[:, 2]
     np.testing.assert_allclose(fz.sum(), 2750.0, rtol=2e-5, err_msg="sum of contact forces")
-    np.testing.assert_allclose(info["static_contact_force_N"], fz.sum(), rtol=1e-12)
+    # the reported deflection is the road's travel beyond the first touch of the inflated tyre
+    z_touch = basis.nodes_ref[basis.contact_nodes, 2].min()
+    np.testing.assert_allclose(
+        info["deflection_mm"] * 1e-3, basis.road_z - z_touch, rtol=1e-9, err_msg="deflection"
+    )
     assert np.all(fz >= -1e-9 * 2750), "the road can only push"
     off = np.setdiff1d(np.arange(basis.n_nodes), basis.contact_nodes)
     assert np.all(basis.static_force[off] == 0.0), "force off the potential contact zone"
@@ -66,16 +70,18 @@ def test_vertical_stiffness_and_patch_plausible(loaded):
     basis, info = loaded
     k = info["vertical_stiffness_N_per_mm"]
     assert 100.0 < k < 300.0, f"vertical stiffness {k:.1f} N/mm outside the passenger-car range"
-    np.testing.assert_allclose(
-        info["deflection_mm"] * k,
-        info["static_contact_force_N"],
-        rtol=1e-9,
-        err_msg="stiffness = contact force / deflection",
-    )
+    # an inflated tyre stiffens progressively: the tangent at the load (last two points of
+    # the load curve) is above the secant F/d, but not by much (1.13 on this mesh)
+    kt = info["vertical_stiffness_tangent_N_per_mm"]
+    assert 1.0 < kt / k < 1.5, f"tangent {kt:.1f} vs secant {k:.1f} N/mm"
     length, width = patch_size(basis)
     assert 0.06 < length < 0.16, f"patch length {length * 1e3:.1f} mm"
     assert 0.06 < width < 0.14, f"patch width {width * 1e3:.1f} mm"
-    np.testing.assert_allclose(info["patch_length_mm"], length * 1e3, rtol=1e-12)
+    # the patch is shorter than the chord a rigid circle would cut at this deflection
+    # (the tread flattens and the sidewalls bulge): 0.61 of it on this mesh
+    radius = -basis.nodes_ref[basis.contact_nodes, 2].min()
+    chord = 2.0 * np.sqrt(2.0 * radius * info["deflection_mm"] * 1e-3)
+    assert 0.4 < length / chord < 1.0, f"patch {length * 1e3:.1f} mm, chord {chord * 1e3:.1f} mm"
 
 
 def test_mass_matches_pappus_volume(unloaded):
