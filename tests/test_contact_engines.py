@@ -304,3 +304,14 @@ def test_tyre_options_rejected_for_a_contact_system():
     system = synthetic_system(nx=4, ny=1, n_modes=4, load=100.0)
     with pytest.raises(ValueError, match=r"options \['alpha'\] apply when a RollingTyre"):
         simulate(system, Flat(), duration=3e-4, dt=1e-4, alpha=10.0)
+
+
+def test_static_compliance_computed_once_per_run(monkeypatch):
+    from contactsim.contact import _simulate as S
+
+    calls = []
+    real = S.static_compliance
+    monkeypatch.setattr(S, "static_compliance", lambda system: calls.append(1) or real(system))
+    system = synthetic_system(nx=9, ny=1, n_modes=6, spin=10.0)
+    simulate(system, Flat(), duration=3e-4, dt=1e-4, deflection=1e-3)
+    assert len(calls) == 1, f"static compliance computed {len(calls)} times"

@@ -242,11 +242,15 @@ def static_contact(
     lcp: str = "auto",
     tol: float = 1e-12,
     max_iter: int | None = None,
+    C_static: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float, dict]:
     """Static contact solution on the road heights ``h0`` (m) under the nodes at t = 0.
 
     A loaded grid (``f0 != 0``) sits on its own road plane ``road_z``; an unloaded one is
     pressed on by ``deflection`` (m, beyond first touch) or ``load`` (N).
+
+    ``C_static`` is :func:`static_compliance` of ``system`` (m/N) if the caller already has
+    it (computed here otherwise).
 
     Returns
     -------
@@ -258,7 +262,9 @@ def static_contact(
         ``iterations``, ``residual`` (m), ``method`` of the static LCP.
     """
     grid = system.grid
-    Cfull = static_compliance(system) + C_tread
+    if C_static is None:
+        C_static = static_compliance(system)
+    Cfull = C_static + C_tread
     z = grid.z_static if system.u_offset is None else grid.z_static + system.u_offset
     first_touch = float(np.min(z - h0))
     if grid.is_loaded:
@@ -461,6 +467,7 @@ def simulate(
         residual=residual,
     )
     h0 = road_heights(road, grid, np.array([0.0]), V, xi0)[0]
+    Cst = static_compliance(system)
     f_s, road_z, sinfo = static_contact(
         system,
         Ct,
@@ -469,10 +476,10 @@ def simulate(
         load=load,
         lcp="bpp",
         tol=lcp_tol,
+        C_static=Cst,
     )
     f0 = grid.f0
     df_s = f_s - f0
-    Cst = static_compliance(system)
     u_s = Cst @ df_s
 
     E, c0, c1 = foh_coefficients(system.poles, dt)
