@@ -76,6 +76,14 @@ def test_profile_linear_interpolation_and_coverage():
     assert r.xi_range == pytest.approx((0.5, 0.699))
     with pytest.raises(RoadError, match=r"covers xi = 0.5 .. 0.699 m.*extended"):
         r.height([0.8])
+    lo, hi = r.xi_range  # covers() and height() agree at the ends (one tolerance)
+    for d in (3e-10, 3e-9):
+        assert r.covers(lo - d, hi + d) == (d < 1e-9)
+        if d < 1e-9:
+            assert_allclose(r.height([lo - d, hi + d]), z[[0, -1]], atol=1e-12)
+        else:
+            with pytest.raises(RoadError, match="covers xi"):
+                r.height([hi + d])
     with pytest.raises(RoadError) as e:
         r.check_covers(0.5, 11.5)
     assert "too short" in str(e.value) and "11 m" in str(e.value) and "--repeat" in str(e.value)

@@ -28,6 +28,11 @@ __all__ = [
 ]
 
 
+#: Relative slack (of ``max(1, |xi|)``) with which a road's ends count as covered, shared by
+#: :meth:`Road.covers` and :meth:`Road.height` so the two agree at the ends.
+XI_TOL = 1e-9
+
+
 class RoadError(ValueError):
     """Bad road data or a bad request of a road; the message says what and how to fix it."""
 
@@ -192,7 +197,7 @@ class Road:
             i1[i1 == n] = 0
             return i0, i1, w
         lo, hi = self.xi_range
-        bad = ~((xi >= lo - 1e-12 * max(1.0, abs(lo))) & (xi <= hi + 1e-12 * max(1.0, abs(hi))))
+        bad = ~((xi >= lo - XI_TOL * max(1.0, abs(lo))) & (xi <= hi + XI_TOL * max(1.0, abs(hi))))
         if np.any(bad):
             xb = xi[bad]
             raise RoadError(
@@ -279,8 +284,8 @@ class Road:
     def covers(self, xi_min: float, xi_max: float) -> bool:
         """True if :meth:`height` answers on the whole interval ``[xi_min, xi_max]`` (m)."""
         lo, hi = self.xi_range
-        tol = 1e-9 * max(1.0, abs(xi_min), abs(xi_max))
-        return xi_min >= lo - tol and xi_max <= hi + tol
+        tol_lo, tol_hi = XI_TOL * max(1.0, abs(lo)), XI_TOL * max(1.0, abs(hi))
+        return xi_min >= lo - tol_lo and xi_max <= hi + tol_hi
 
     def check_covers(self, xi_min: float, xi_max: float) -> None:
         """Raise :class:`RoadError` unless the road covers ``[xi_min, xi_max]`` (m).
