@@ -183,3 +183,14 @@ def test_captif_reader_on_synthetic_file_with_all_quirks(tmp_path):
     assert np.max(np.abs(r.z)) < 2.001e-3
     xi = r.x0 + np.linspace(0.01, 0.2, 50)
     assert_allclose(r.height(xi), 2e-3 * np.sin(2 * np.pi * (xi * 1e3 + 32.0) / 7.0), atol=2e-5)
+
+
+def test_npz_members_are_read_once(tmp_path, monkeypatch):
+    f = save_road(Road(np.zeros((3, 50)), 1e-3, y=[0.0, 1e-3, 2e-3]), tmp_path / "m.npz")
+    seen = []
+    get = np.lib.npyio.NpzFile.__getitem__
+    monkeypatch.setattr(
+        np.lib.npyio.NpzFile, "__getitem__", lambda self, k: seen.append(k) or get(self, k)
+    )
+    read_road(f)
+    assert seen and len(seen) == len(set(seen)), f"members read more than once: {seen}"

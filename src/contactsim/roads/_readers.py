@@ -627,7 +627,10 @@ def _from_arrays(d: dict, name: str, path: Path) -> Road:
 
 def _read_npz(path: Path, name: str) -> Road:
     with np.load(path, allow_pickle=False) as f:
-        d = {k: (f[k] if f[k].ndim else f[k][()]) for k in f.files}
+        d = {}
+        for k in f.files:
+            a = f[k]  # each access decompresses the member again: read it once
+            d[k] = a if a.ndim else a[()]
     if "z_um" in d:  # compact int16 micrometre storage of the curated maps
         d["z"] = np.asarray(d.pop("z_um"), dtype=float) * 1e-6
     return _from_arrays(d, name, path)
