@@ -56,3 +56,16 @@ def test_convolution_weights_equal_matrix_exponential():
         atol=0.02 * np.max(np.abs(H[0])),
         err_msg="C_s vs its Taylor expansion (stated 2 % tolerance)",
     )
+
+
+def test_impulse_table_equals_complex_product():
+    """The per-lag real products equal 2 Re(L diag(w_k) R) of the complex form."""
+    from contactsim.contact import lag_weights
+
+    system = synthetic_system(nx=4, ny=2, n_modes=8, spin=40.0)
+    dt, K = 1e-4, 50
+    H = impulse_table(system.L, system.R, system.poles, dt, K)
+    w = lag_weights(system.poles, dt, K)
+    ref = 2.0 * np.real(np.einsum("im,km,mj->kij", system.L, w, system.R))
+    assert H.dtype == np.float64 and H.shape == ref.shape
+    np.testing.assert_allclose(H, ref, rtol=0, atol=2e-15 * np.max(np.abs(ref)))

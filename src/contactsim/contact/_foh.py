@@ -116,4 +116,17 @@ def impulse_table(L: np.ndarray, R: np.ndarray, poles: np.ndarray, dt: float, K:
     structural compliance. Returns a real (K + 1, nc, nc) array (memory 8 (K+1) nc^2 bytes).
     """
     w = lag_weights(poles, dt, K)
-    return 2.0 * np.real(np.einsum("im,km,mj->kij", L, w, R, optimize=True))
+    L = np.asarray(L, dtype=np.complex128)
+    R = np.asarray(R, dtype=np.complex128)
+    nc, m = L.shape
+    # Re((L diag(w) R)) = [Re(L w), Im(L w)] @ [Re R; -Im R]: one real product per lag into
+    # the real table (no complex (K + 1, nc, nc) intermediate)
+    Rs = 2.0 * np.concatenate([R.real, -R.imag], axis=0)
+    Lw = np.empty((nc, 2 * m))
+    H = np.empty((K + 1, nc, R.shape[1]))
+    for k in range(K + 1):
+        A = L * w[k]
+        Lw[:, :m] = A.real
+        Lw[:, m:] = A.imag
+        np.matmul(Lw, Rs, out=H[k])
+    return H
