@@ -54,29 +54,33 @@ def mode_table(basis, n_max: int = 12, n_lines: int = 5):
     lines, ys = _outer_lines(basis, n_lines)
     out = []
     ns = np.arange(n_max + 1)
+    # per line (mode independent): sorted node ids, unit vectors, trapezoid-weighted
+    # Fourier kernel
+    geo = []
+    for ln in lines:
+        th = basis.theta_ref[ln]
+        order = np.argsort(np.mod(th, 2 * np.pi))
+        ln = ln[order]
+        th = np.mod(th[order], 2 * np.pi)
+        x, z = basis.nodes_ref[ln, 0], basis.nodes_ref[ln, 2]
+        rad = np.hypot(x, z)
+        er = np.column_stack([x / rad, np.zeros_like(x), z / rad])
+        et = np.column_stack([-z / rad, np.zeros_like(x), x / rad])
+        thc = np.concatenate([th, [th[0] + 2 * np.pi]])
+        dth = np.diff(thc)
+        w = 0.5 * (dth + np.roll(dth, 1))  # trapezoid weights on the closed line
+        geo.append((ln, er, et, w[:, None] * np.exp(-1j * np.outer(th, ns))))
     for j in range(basis.n_modes):
         spec = np.zeros((3, ns.size))
-        for ln in lines:
-            th = basis.theta_ref[ln]
-            order = np.argsort(np.mod(th, 2 * np.pi))
-            ln = ln[order]
-            th = np.mod(th[order], 2 * np.pi)
-            x, z = basis.nodes_ref[ln, 0], basis.nodes_ref[ln, 2]
-            rad = np.hypot(x, z)
-            er = np.column_stack([x / rad, np.zeros_like(x), z / rad])
-            et = np.column_stack([-z / rad, np.zeros_like(x), x / rad])
+        for ln, er, et, kernel in geo:
             u = basis.modes[ln, :, j]
             comps = [
                 np.einsum("ij,ij->i", u, er),
                 u[:, 1],
                 np.einsum("ij,ij->i", u, et),
             ]
-            thc = np.concatenate([th, [th[0] + 2 * np.pi]])
-            dth = np.diff(thc)
-            w = 0.5 * (dth + np.roll(dth, 1))  # trapezoid weights on the closed line
             for c, val in enumerate(comps):
-                coef = np.abs((val * w) @ np.exp(-1j * np.outer(th, ns))) ** 2
-                spec[c] += coef
+                spec[c] += np.abs(val @ kernel) ** 2
         # symmetry: correlate radial motion of mirror lines (y and -y)
         sym = _symmetry(basis, lines, ys, j)
         c, n = np.unravel_index(np.argmax(spec), spec.shape)

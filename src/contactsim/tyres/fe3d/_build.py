@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
+from ...basis import node_angles
+from ._analysis import patch_size
 from ._cache import static_signature
 from ._geometry import REGIONS, TyreMesh, TyreSection, revolve_angles, revolve_section, section_mesh
 from ._materials import FibreNeoHooke, TyreMaterials
@@ -232,7 +234,7 @@ class _Model:
 
     def _cell_angles(self) -> np.ndarray:
         p = self.tm.points[self.tm.cells]  # (nc, 8, 3)
-        th = np.arctan2(-p[..., 0], -p[..., 2])
+        th = node_angles(p)
         return np.angle(np.mean(np.exp(1j * th), axis=1))
 
     def add_contact(
@@ -400,7 +402,7 @@ def _contact_candidates(tm: TyreMesh, half_angle_deg: float) -> np.ndarray:
     tread_cells = np.flatnonzero(sm.region == REGIONS.index("tread"))
     tread_pts = np.unique(sm.cells[tread_cells])
     outer_tread = tread_pts[sm.point_t[tread_pts] == 3]
-    theta = np.degrees(np.arctan2(-tm.points[:, 0], -tm.points[:, 2]))
+    theta = np.degrees(node_angles(tm.points))
     in_zone = np.abs(theta) <= half_angle_deg + 1e-6
     nodes = np.flatnonzero(np.isin(tm.section_point, outer_tread) & in_zone)
     return nodes
@@ -591,10 +593,10 @@ def _eigen(
 
     n = model.n
     parts, K = model.assemble(matrix=True, items=[*model.solids, model.pressure])
-    M = model.mass()
+    M_all = model.mass().tocsr()  # assembled once: the eigen problem and the basis' mass
     keep = model.free[model.free < 3 * n]  # the road's centre point is not part of the tyre
     K = K.tocsr()[keep][:, keep]
-    M = M.tocsr()[keep][:, keep]
+    M = M_all[keep][:, keep]
     asym = float(sp.linalg.norm(K - K.T) / sp.linalg.norm(K))
     K = ((K + K.T) * 0.5).tocsr()
     M = ((M + M.T) * 0.5).tocsr()
@@ -602,6 +604,7 @@ def _eigen(
     sigma = -((2 * np.pi * 5.0) ** 2)
     A = (K - sigma * M).tocsr()
     A.sort_indices()
+    solver = None
     try:
         import pypardiso
 
@@ -649,10 +652,10 @@ def _eigen(
     vecs = vecs / nrm
     modes = np.zeros((3 * n, vecs.shape[1]))
     modes[keep] = vecs
-    if hasattr(solver := locals().get("solver"), "free_memory"):
+    if solver is not None:
         solver.free_memory(everything=True)
     progress.stage("eigen solve")
-    Mfull = model.mass().tocsr()[: 3 * n, : 3 * n]
+    Mfull = M_all[: 3 * n, : 3 * n]
     return np.sqrt(vals), modes.reshape(n, 3, -1), Mfull, asym, count[0]
 
 
@@ -688,7 +691,7 @@ def _tributary_areas(tm: TyreMesh, xyz: np.ndarray) -> np.ndarray:
 
 def _paper_nodes(tm: TyreMesh, contact_nodes: np.ndarray, xyz_ref: np.ndarray) -> dict[int, int]:
     out = {}
-    theta = np.degrees(np.arctan2(-xyz_ref[:, 0], -xyz_ref[:, 2]))
+    theta = np.degrees(node_angles(xyz_ref))
     for label, (th, y) in PAPER_NODE_ANGLES_DEG.items():
         cand = contact_nodes
         dy = np.abs(xyz_ref[cand, 1] - y)
@@ -701,7 +704,7 @@ def _paper_nodes(tm: TyreMesh, contact_nodes: np.ndarray, xyz_ref: np.ndarray) -
 def _extra_nodes(tm: TyreMesh, xyz_ref: np.ndarray) -> dict[str, int]:
     """A few hub/sidewall nodes at theta = 0 and 180 deg (rim-side and mid-sidewall)."""
     sm = tm.section
-    theta = np.degrees(np.arctan2(-xyz_ref[:, 0], -xyz_ref[:, 2]))
+    theta = np.degrees(node_angles(xyz_ref))
     out = {}
     near_rim = [p for p in range(sm.points.shape[0]) if sm.point_s[p] == 1 and sm.point_t[p] == 3]
     wide = np.flatnonzero(sm.point_t == 3)
@@ -867,7 +870,7 @@ def build_fe3d(
         # state with these nodes on the road (a flat road must give f = f0), so put them there
         nodes[build.static_force[:, 2] > 0, 2] = build.road_z
     nodes_ref = pts + build.u_inflated
-    theta_ref = np.arctan2(-nodes_ref[:, 0], -nodes_ref[:, 2])
+    theta_ref = node_angles(nodes_ref)
     cn = build.contact_nodes
     area = _tributary_areas(tm, nodes)[cn]
     loaded = load_N > 0
@@ -965,11 +968,10 @@ def _info(basis, build: FE3DBuild, asym: float, n_solves: int, seconds: float) -
             info["vertical_stiffness_tangent_N_per_mm"] = float(
                 (c[-1, 1] - c[-2, 1]) / (c[-1, 0] - c[-2, 0]) / 1e3
             )
-        act = np.flatnonzero(fz > 1e-6 * basis.load_N)
-        xyz = basis.nodes[act]
-        info["patch_length_mm"] = float(np.ptp(xyz[:, 0]) * 1e3)
-        info["patch_width_mm"] = float(np.ptp(xyz[:, 1]) * 1e3)
-        info["n_contact_nodes_active"] = int(act.size)
+        length, width = patch_size(basis)
+        info["patch_length_mm"] = length * 1e3
+        info["patch_width_mm"] = width * 1e3
+        info["n_contact_nodes_active"] = int(np.count_nonzero(fz > 1e-6 * basis.load_N))
         info["road_z_m"] = float(build.road_z)
         info["load_curve_mm_N"] = [[float(d * 1e3), float(F)] for d, F in build.load_curve]
     return info

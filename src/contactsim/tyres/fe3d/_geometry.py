@@ -21,6 +21,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ...basis import node_angles
+
 __all__ = [
     "TyreSection",
     "SectionMesh",
@@ -373,7 +375,7 @@ def revolve_section(sm: SectionMesh, angles_deg: np.ndarray) -> TyreMesh:
     xyz = np.column_stack([-pts[:, 2], pts[:, 0], -pts[:, 1]])
     section_point = np.tile(np.arange(n_sec), n_layers)
     layer = np.repeat(np.arange(n_layers), n_sec)
-    theta = np.degrees(np.arctan2(-xyz[:, 0], -xyz[:, 2]))
+    theta = np.degrees(node_angles(xyz))
     # felupe's rotation sense: make sure theta of layer k is +angle_k (else mirror x)
     k1 = layer == 1
     if np.mean(theta[k1]) < 0:
