@@ -160,7 +160,7 @@ def test_failure_names_step_and_remedy():
 
 
 def test_rolling_radius_stencil_is_fornbergs():
-    """_rolling_radius uses rolling._fd.fornberg_weights: same as the Vandermonde solve."""
+    """_rolling_radius uses contactsim.numerics.fornberg_weights: same as the Vandermonde solve."""
     from contactsim.tyres.ring._loaded import _rolling_radius
 
     rng = np.random.default_rng(3)

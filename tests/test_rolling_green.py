@@ -201,3 +201,29 @@ def test_eigenfrequencies_sorted_and_doppler_split(model):
     assert f0.size == f1.size
     # rotation splits double modes: fewer coincident pairs at speed
     assert np.sum(np.diff(f1) < 1e-6 * f1[-1]) < np.sum(np.diff(f0) < 1e-6 * f0[-1])
+
+
+def test_solve_state_space_is_what_rolling_tyre_uses(model):
+    """The public eigensolution gives RollingTyre's poles and factors for any DOF rows,
+    and its pole-residue sum matches the direct receptance solve."""
+    from contactsim.rolling import solve_state_space
+
+    tyre = RollingTyre(model, spin=120.0)
+    e = solve_state_space(tyre.D_tilde, tyre.K_tilde)
+    np.testing.assert_array_equal(e.poles, tyre.poles)
+    pr = model.dof_rows(DOFS)
+    L, R = e.factors(pr, pr)
+    L0, R0 = tyre.modal_factors(DOFS, DOFS)
+    np.testing.assert_array_equal(L, L0)
+    np.testing.assert_array_equal(R, R0)
+    w = 2 * np.pi * 90.0
+    H = (
+        L @ np.diag(1 / (1j * w - e.poles)) @ R
+        + L.conj() @ np.diag(1 / (1j * w - e.poles.conj())) @ R.conj()
+    )
+    Z = -(w**2) * np.eye(model.n_modes) + 1j * w * tyre.D_tilde + tyre.K_tilde
+    ref = pr @ np.linalg.solve(Z, pr.T)
+    np.testing.assert_allclose(H, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
+    assert e.diagnostics["offdiag_WAV"] < 1e-10
+    with pytest.raises(ValueError, match="square and alike"):
+        solve_state_space(tyre.D_tilde, tyre.K_tilde[:-1])

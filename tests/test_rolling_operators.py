@@ -4,13 +4,8 @@ import numpy as np
 import pytest
 
 from contactsim.basis import ModalBasis
-from contactsim.rolling import (
-    RollingModel,
-    RollingTyre,
-    fornberg_weights,
-    periodic_derivative_matrices,
-    rolling_operators,
-)
+from contactsim.numerics import fornberg_weights, periodic_derivative_matrices
+from contactsim.rolling import RollingModel, RollingTyre, rolling_operators
 
 from _fixtures import spring_ring
 

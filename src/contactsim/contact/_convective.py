@@ -36,7 +36,7 @@ def steady_convective_displacement(basis, tyre, node_ids, *, stencil: int = 7) -
     stencil : int
         Finite-difference stencil along the lines (as the M-ALE operators).
     """
-    from ..rolling._operators import circumferential_derivatives, cross_ey
+    from ..rolling import circumferential_derivatives, cross_ey
 
     if tyre.model.omega.size != basis.n_modes or not np.allclose(tyre.model.omega, basis.omega):
         raise ValueError("the tyre was not reduced from this basis (different modes)")

@@ -44,11 +44,10 @@ def modal_factors(phi, Dt, Kt, *, cluster_tol=1e-6):
     modal system ``eta'' + Dt eta' + Kt eta = phi^T f`` (CONVENTIONS section 4), by the
     same state-space eigensolution as :class:`contactsim.rolling.RollingTyre` (pole
     clusters biorthonormalised, real poles at weight 1/2)."""
-    from ..rolling._tyre import _solve
+    from ..rolling import solve_state_space
 
-    e = _solve(Dt, Kt, cluster_tol)
-    L = phi @ e.V_top
-    R = e.scale[:, None] * (e.U_bot.conj().T @ phi.T)
+    e = solve_state_space(Dt, Kt, cluster_tol)
+    L, R = e.factors(phi, phi)
     return e.poles, L, R
 
 

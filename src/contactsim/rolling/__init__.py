@@ -1,25 +1,50 @@
 """Rotation in the vehicle-fixed frame: FD operators along circumferential lines, the
 M-ALE operators, the reduced RollingModel, the state-space eigenproblem (RollingTyre),
-closed-form Green's functions, receptance and Campbell data."""
+closed-form Green's functions, receptance and Campbell data.
+
+``fornberg_weights`` and ``periodic_derivative_matrices`` moved to
+:mod:`contactsim.numerics`; the old names here still work with a DeprecationWarning.
+"""
+
+import importlib
+import warnings
 
 from ._campbell import campbell
-from ._fd import fornberg_weights, periodic_derivative_matrices
 from ._green import GreenFunction, green_via_ifft
 from ._model import RollingModel
-from ._operators import circumferential_derivatives, rolling_operators
+from ._operators import circumferential_derivatives, cross_ey, rolling_operators
+from ._state_space import StateSpaceEigen, solve_state_space
 from ._tyre import RollingTyre, UnstablePoleError, damping_matrix, state_matrices
 
 __all__ = [
     "GreenFunction",
     "RollingModel",
     "RollingTyre",
+    "StateSpaceEigen",
     "UnstablePoleError",
     "campbell",
     "circumferential_derivatives",
+    "cross_ey",
     "damping_matrix",
-    "fornberg_weights",
     "green_via_ifft",
-    "periodic_derivative_matrices",
     "rolling_operators",
+    "solve_state_space",
     "state_matrices",
 ]
+
+#: names that moved to contactsim.numerics (deprecated here)
+_MOVED = {
+    "fornberg_weights": "contactsim.numerics",
+    "periodic_derivative_matrices": "contactsim.numerics",
+}
+
+
+def __getattr__(name: str):
+    if name in _MOVED:
+        warnings.warn(
+            f"contactsim.rolling.{name} is deprecated; use {_MOVED[name]}.{name}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(importlib.import_module(_MOVED[name]), name)
+    raise AttributeError(f"module 'contactsim.rolling' has no attribute {name!r}")

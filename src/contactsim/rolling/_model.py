@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..basis import BasisError, ModalBasis
-from ._fd import fornberg_weights
+from ..numerics import fornberg_weights
 from ._operators import rolling_operators
 
 __all__ = ["RollingModel"]

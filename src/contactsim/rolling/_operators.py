@@ -17,7 +17,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..basis import BasisError, ModalBasis
-from ._fd import periodic_derivative_matrices
+from ..numerics import periodic_derivative_matrices
 
 __all__ = ["circumferential_derivatives", "rolling_operators", "cross_ey"]
 
@@ -28,7 +28,18 @@ _EY_CYL = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 
 
 def cross_ey(v: np.ndarray) -> np.ndarray:
-    """``e_y x v`` for Cartesian vectors stored along axis 1 of ``v`` (n, 3, ...)."""
+    """``e_y x v``: the cross product with the spin axis, ``(v_z, 0, -v_x)``.
+
+    Parameters
+    ----------
+    v : (n, 3, ...) ndarray
+        Cartesian vectors (x, y, z) along axis 1, any unit (e.g. nodal displacements, m).
+
+    Returns
+    -------
+    (n, 3, ...) ndarray
+        ``e_y x v`` in the unit of ``v`` (the rigid-rotation velocity per unit spin).
+    """
     return np.einsum("ij,nj...->ni...", _EY_CART, v)
 
 

@@ -9,19 +9,18 @@ follow from the left eigenvectors u of C as w^T = u^H A^-1, so that a_r = w_r^T 
 u_r^H v_r. Then (Eq. 28 with its missing 1/a_r)
     G(t) = Phi_bar V diag(exp(s t) / a) W^T Phi_bar^T = 2 Re(L diag(exp(s t)) R)
 over one pole of each conjugate pair, L = Phi_r V_top and R = diag(1/a) W_top^T Phi_e^T,
-where W^T Phi_bar^T = u_bottom^H Phi^T (A^-1 maps [Phi^T; 0] to [0; Phi^T]).
+where W^T Phi_bar^T = u_bottom^H Phi^T (A^-1 maps [Phi^T; 0] to [0; Phi^T]). The
+eigensolution itself is :func:`contactsim.rolling.solve_state_space`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
-import scipy.linalg as sla
 
 from .._config import DEFAULT_ALPHA, DEFAULT_BETA, KMH
 from ..basis import ModalBasis
 from ._model import RollingModel
+from ._state_space import solve_state_space
 
 __all__ = ["RollingTyre", "UnstablePoleError", "damping_matrix", "state_matrices"]
 
@@ -60,15 +59,6 @@ def state_matrices(
     Dt = 2.0 * spin * model.G1 + D_mod
     Kt = spin**2 * model.S2 + spin * (D_mod @ Gd) + np.diag(model.omega**2)
     return Dt, Kt
-
-
-@dataclass
-class _Eigen:
-    poles: np.ndarray  # kept poles (m,)
-    V_top: np.ndarray  # (N, m)
-    U_bot: np.ndarray  # (N, m): R = diag(w/a) U_bot^H Phi^T
-    scale: np.ndarray  # (m,) = weight / a (weight 1 for complex, 1/2 for real poles)
-    diagnostics: dict
 
 
 class RollingTyre:
@@ -121,7 +111,7 @@ class RollingTyre:
         self.damping_form = damping_form
         self.D_mod = damping_matrix(model.omega, self.alpha, self.beta, zeta)
         self.D_tilde, self.K_tilde = state_matrices(model, spin, self.D_mod, damping_form)
-        self._eig = _solve(self.D_tilde, self.K_tilde, cluster_tol)
+        self._eig = solve_state_space(self.D_tilde, self.K_tilde, cluster_tol)
         unstable = self._eig.poles.real > unstable_tol * np.abs(self._eig.poles)
         if np.any(unstable) and not allow_unstable:
             s = self._eig.poles[unstable]
@@ -197,9 +187,7 @@ class RollingTyre:
         return self._factors(pr, pe)
 
     def _factors(self, pr: np.ndarray, pe: np.ndarray):
-        L = pr @ self._eig.V_top
-        R = self._eig.scale[:, None] * (self._eig.U_bot.conj().T @ pe.T)
-        return L, R
+        return self._eig.factors(pr, pe)
 
     def contact_factors(self, direction: str = "z"):
         """``(poles, L, R)`` for the contact nodes of the model in one direction."""
@@ -278,66 +266,3 @@ class RollingTyre:
             f"RollingTyre({self.model.name or 'model'}, spin={self.spin:.4g} rad/s, "
             f"{self.model.n_modes} modes, {self.poles.size} kept poles)"
         )
-
-
-def _solve(Dt: np.ndarray, Kt: np.ndarray, cluster_tol: float) -> _Eigen:
-    N = Dt.shape[0]
-    C = np.zeros((2 * N, 2 * N))
-    C[:N, N:] = np.eye(N)
-    C[N:, :N] = -Kt
-    C[N:, N:] = -Dt
-    s, U, V = sla.eig(C, left=True, right=True)
-    # U^H C = s U^H ; a_r = u_r^H v_r ; biorthonormalise within clusters of close poles
-    Y = U.conj().T @ V
-    a = np.diag(Y).copy()
-    scale_s = np.maximum(np.abs(s), 1.0)
-    clusters = _clusters(s, cluster_tol)
-    # Within a cluster replace U^H by Y_cc^-1 U_c^H so that W^T A V is the identity there
-    Uh = U.conj().T
-    for c in clusters:
-        Ycc = Y[np.ix_(c, c)]
-        Uh[c] = np.linalg.solve(Ycc, Uh[c])
-        Y[c] = np.linalg.solve(Ycc, Y[c])  # rows of the new W^T A V = Uh V, without a product
-        a[c] = 1.0
-    d = np.abs(np.diag(Y))
-    off = np.abs(Y - np.diag(np.diag(Y)))
-    offdiag = float(off.max() / d.max()) if d.size else 0.0
-    # conjugate-pair reduction: keep Im > 0; real poles carry weight 1/2
-    tol_real = 1e-12 * scale_s
-    pos = s.imag > tol_real
-    real = np.abs(s.imag) <= tol_real
-    if 2 * int(pos.sum()) + int(real.sum()) != 2 * N:
-        raise RuntimeError("poles do not come in conjugate pairs: the state matrix is not real?")
-    keep = np.flatnonzero(pos | real)
-    keep_sorted = keep[np.lexsort((s[keep].real, np.abs(s[keep].imag)))]
-    weight = np.where(real[keep_sorted], 0.5, 1.0)
-    Uh_keep = Uh[keep_sorted]
-    # rows of U^H: R = diag(weight / a) (U^H)_bottom Phi^T ; store U_bot = (U^H)_bottom^H
-    U_bot = Uh_keep[:, N:].conj().T
-    diagnostics = {
-        "offdiag_WAV": offdiag,
-        "n_clusters": len(clusters),
-        "largest_cluster": max((len(c) for c in clusters), default=1),
-        "n_real_poles": int(real.sum()),
-        "min_abs_a": float(np.min(np.abs(a))),
-        "max_re_pole": float(np.max(s.real)),
-    }
-    return _Eigen(
-        poles=s[keep_sorted],
-        V_top=V[:N, keep_sorted],
-        U_bot=U_bot,
-        scale=weight / a[keep_sorted],
-        diagnostics=diagnostics,
-    )
-
-
-def _clusters(s: np.ndarray, tol: float) -> list[np.ndarray]:
-    """Groups (size > 1) of poles closer than ``tol * max(|s|, 1)`` to each other."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    scale = np.maximum(np.abs(s), 1.0)
-    close = np.abs(s[:, None] - s[None, :]) <= tol * np.maximum(scale[:, None], scale[None, :])
-    n_comp, labels = connected_components(csr_matrix(close), directed=False)
-    counts = np.bincount(labels, minlength=n_comp)
-    return [np.flatnonzero(labels == c) for c in np.flatnonzero(counts > 1)]

@@ -23,7 +23,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ...basis import ModalBasis
-from ...rolling._fd import fornberg_weights
+from ...numerics import fornberg_weights
 from ._corot import CorotRing
 from ._linear import (
     DEFAULT_CONTACT_HALF_ANGLE,
