@@ -38,8 +38,8 @@ def _timed(fn, repeat=1):
 
 
 def _submatrix_model(spec, n_modes):
+    from contactsim import resolve_model as resolve
     from contactsim.basis import ModalBasis
-    from contactsim.tyres import resolve
 
     obj = resolve(spec)
     if isinstance(obj, ModalBasis):

@@ -81,8 +81,8 @@ def synthetic_rows(sizes, tmp: Path):
 
 def simulation_row(args, tmp: Path):
     try:
+        from contactsim import resolve_model as resolve
         from contactsim.contact import simulate
-        from contactsim.tyres import resolve
         from contactsim.viz import log_result
     except ImportError as exc:
         return {"case": "simulation", "skipped": f"engine not available: {exc}"}

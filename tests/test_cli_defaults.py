@@ -1,10 +1,10 @@
 """The main job's defaults: the loaded FE tyre over the library's default road."""
 
+from contactsim import builtin_names
 from contactsim.cli import build_parser
 from contactsim.cli._simulate import DEFAULT_ROAD
 from contactsim.roads import DEFAULT_ROAD as LIBRARY_DEFAULT
 from contactsim.roads import road_from_spec
-from contactsim.tyres import builtin_names
 
 
 def test_simulate_defaults_are_bundled():

@@ -11,14 +11,14 @@ pytestmark = pytest.mark.usefixtures("contact_kernels")
 
 @pytest.fixture(scope="module")
 def ring_loaded():
-    from contactsim.tyres import resolve
+    from contactsim import resolve_model as resolve
 
     return resolve("builtin:ring-loaded")
 
 
 @pytest.fixture(scope="module")
 def ring():
-    from contactsim.tyres import resolve
+    from contactsim import resolve_model as resolve
 
     return resolve("builtin:ring")
 
@@ -136,8 +136,7 @@ def test_steady_convective_relative_damping(ring_loaded):
     """damping_form="relative" damps U0' - e_y x U0 (G1 - E): differs from the paper's
     form and equals a direct projection of the load."""
     from contactsim.contact._convective import steady_convective_displacement
-    from contactsim.rolling import RollingModel, RollingTyre
-    from contactsim.rolling._operators import circumferential_derivatives
+    from contactsim.rolling import RollingModel, RollingTyre, circumferential_derivatives
 
     model = RollingModel.from_basis(ring_loaded, nodes="contact")
     ids = contact_system(RollingTyre.from_speed(model, 80.0)).grid.node_ids

@@ -14,8 +14,13 @@ import json
 import numpy as np
 import pytest
 
-from contactsim.tyres.fe3d import TyreMaterials, TyreSection, build_fe3d
-from contactsim.tyres.fe3d._builtin import DEFAULT_BUILDS, data_path
+from contactsim.tyres.fe3d import (
+    DEFAULT_BUILDS,
+    TyreMaterials,
+    TyreSection,
+    build_fe3d,
+    data_path,
+)
 from contactsim.tyres.fe3d._cache import cache_key, full_params
 
 
@@ -41,7 +46,7 @@ def _gap_index(f, k_max):
 
 
 def test_builtin_specs_resolve_to_shipped_models():
-    from contactsim.tyres import resolve
+    from contactsim import resolve_model as resolve
 
     model = resolve("builtin:fe3d")
     assert model.is_loaded and model.n_modes == 600

@@ -5,8 +5,8 @@ import numpy as np
 import scipy.linalg as sla
 
 from contactsim import ModalBasis
+from contactsim import resolve_model as resolve
 from contactsim.rolling import RollingModel, RollingTyre
-from contactsim.tyres import resolve
 from contactsim.tyres.ring import RingParams, build_ring, harmonic_frequencies
 
 SPIN = 87.8  # rad/s, the paper's 100 km/h

@@ -21,6 +21,9 @@ _LAZY = {
     "simulate": "contactsim.contact",
     "ContactSolveError": "contactsim.contact",
     "SimulationResult": "contactsim.results",
+    "resolve_model": "contactsim._models",
+    "as_rolling_model": "contactsim._models",
+    "builtin_names": "contactsim._models",
 }
 
 __all__ = sorted(_LAZY) + ["__version__"]

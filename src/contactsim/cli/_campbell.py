@@ -37,7 +37,7 @@ def run(args) -> int:
         **tyre_kwargs(args),
     )
     if args.plot:
-        from ..viz._plots_core import plot_campbell
+        from ..viz import plot_campbell
 
         plot_campbell(data, args.plot, title=model.name)
     if args.json:

@@ -25,11 +25,11 @@ TYRE_HELP = (
 def load_model(spec: str, extra_nodes=None):
     """RollingModel from a spec; a basis is reduced keeping all nodes (small bases) or the
     contact nodes plus ``extra_nodes``."""
+    from .._models import resolve_model
     from ..basis import ModalBasis
     from ..rolling import RollingModel
-    from ..tyres import resolve
 
-    obj = resolve(spec)
+    obj = resolve_model(spec)
     if isinstance(obj, ModalBasis):
         nodes = None if obj.n_nodes * obj.n_modes <= 4_000_000 else list(extra_nodes or [])
         return RollingModel.from_basis(obj, nodes=nodes)

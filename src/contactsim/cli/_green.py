@@ -59,7 +59,7 @@ def run(args) -> int:
             }
         )
     if args.plot:
-        from ..viz._plots_core import plot_green
+        from ..viz import plot_green
 
         plot_green(t, g, resp, exc, args.plot, title=f"{model.name} at {args.speed_kmh:g} km/h")
     summary = {

@@ -120,8 +120,8 @@ def register(subparsers) -> None:
 def handler(args) -> int:
     import numpy as np
 
+    from .._models import resolve_model as resolve
     from ..contact import ContactSolveError, contact_system, simulate
-    from ..tyres import resolve
     from ._common import emit_json, tyre_kwargs
 
     if args.deflection_mm is not None and args.load_n is not None:

@@ -152,7 +152,7 @@ def contact_system(
         return tyre
     if isinstance(tyre, str):
         try:
-            from ..tyres import resolve
+            from .._models import resolve_model as resolve
         except ImportError as exc:
             raise ImportError(f"tyre specs need contactsim.tyres.resolve: {exc}") from exc
         tyre = resolve(tyre)
@@ -204,7 +204,7 @@ def _convective_system(tyre, speed_kmh, **tyre_kw) -> ContactSystem:
     from ._convective import steady_convective_displacement
 
     if isinstance(tyre, str):
-        from ..tyres import resolve
+        from .._models import resolve_model as resolve
 
         tyre = resolve(tyre)
     if not isinstance(tyre, ModalBasis):

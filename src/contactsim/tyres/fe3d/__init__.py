@@ -1,31 +1,51 @@
 """The built-in 3D finite-element tyre (FElupe): a 185/70 R14-class tyre without tread
-pattern, inflated, loaded on a flat rigid road and linearised about the loaded state."""
+pattern, inflated, loaded on a flat rigid road and linearised about the loaded state.
 
+Loading the shipped reduced models moved to :mod:`contactsim._models`
+(:func:`contactsim.resolve_model`); ``load_builtin``, ``model_from_basis`` and ``BUILTINS``
+still work here with a DeprecationWarning (:mod:`contactsim.tyres._deprecated`).
+"""
+
+from .._deprecated import forward as _forward
 from ._analysis import mode_table, patch_size, radial_family
 from ._build import PAPER_NODE_ANGLES_DEG, FE3DConvergenceError, build_fe3d
-from ._builtin import BUILTINS, load_builtin, model_from_basis
+from ._builtin import DEFAULT_BUILDS, SHIPPED, data_path
 from ._cache import cache_dir, cached_build_fe3d
 from ._geometry import REGIONS, TyreSection, revolve_angles, revolve_section, section_mesh
 from ._materials import FibreNeoHooke, RubberLayer, TyreMaterials
 
 __all__ = [
-    "BUILTINS",
+    "DEFAULT_BUILDS",
     "PAPER_NODE_ANGLES_DEG",
     "cache_dir",
     "cached_build_fe3d",
-    "load_builtin",
     "mode_table",
-    "model_from_basis",
     "patch_size",
     "radial_family",
     "FE3DConvergenceError",
     "FibreNeoHooke",
     "REGIONS",
+    "SHIPPED",
     "RubberLayer",
     "TyreMaterials",
     "TyreSection",
     "build_fe3d",
+    "data_path",
     "revolve_angles",
     "revolve_section",
     "section_mesh",
 ]
+
+#: deprecated name -> (replacement, getter on contactsim._models)
+_DEPRECATED = {
+    "load_builtin": ("contactsim._models.load_shipped_fe3d", lambda m: m.load_shipped_fe3d),
+    "model_from_basis": ("contactsim._models.model_from_basis", lambda m: m.model_from_basis),
+    "BUILTINS": (
+        "contactsim._models.builtin_loaders()",
+        lambda m: {k: v for k, v in m.builtin_loaders().items() if k in SHIPPED},
+    ),
+}
+
+
+def __getattr__(name: str):
+    return _forward(__name__, name, _DEPRECATED)

@@ -1,7 +1,7 @@
 """Built-in in-plane ring tyres (unloaded and loaded) and their closed-form references.
 
 ``BUILTINS`` maps the tyre specs this subpackage provides to zero-argument-capable
-builders; :func:`contactsim.tyres.resolve` looks them up.
+builders; :func:`contactsim.resolve_model` looks them up.
 """
 
 from ...basis import ModalBasis
