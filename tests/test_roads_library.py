@@ -1,5 +1,6 @@
-"""The curated roads/ folder: every surface loads, is long enough, matches its summary and
-the README table, and carries its provenance."""
+"""The curated surfaces (package data, tables in the checkout's roads/README.md): every
+surface loads, is long enough, matches its summary and the README table, and carries its
+provenance; the lookup finds the package copy from anywhere and a user's ./roads first."""
 
 import json
 import re
@@ -13,40 +14,89 @@ from contactsim.roads import (
     CURATED,
     DEFAULT_ROAD,
     TEXTURE_PRESETS,
+    Road,
+    build_library,
+    curated_dir,
     curated_names,
+    find_curated,
+    package_roads_dir,
+    plot_road,
+    read_road,
     road_from_spec,
     road_mpd,
     road_texture_spectrum,
 )
 
-ROADS = Path(__file__).resolve().parents[1] / "roads"
+REPO = Path(__file__).resolve().parents[1]
+#: the top-level folder: README (tables) and the raw CAPTIF files, no curated data
+ROADS = REPO / "roads"
+#: the curated data files, package data
+DATA = REPO / "src" / "contactsim" / "data" / "roads"
 
 
-def _readme_table():
+def _readme_table_of(path):
     rows = {}
-    for line in (ROADS / "README.md").read_text().split("## Texture")[0].splitlines():
+    for line in path.read_text().split("## Texture")[0].splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) >= 7 and cells[0].startswith("`") and cells[0].endswith("`"):
             rows[cells[0].strip("`")] = cells
     return rows
 
 
+def _readme_table():
+    return _readme_table_of(ROADS / "README.md")
+
+
 def test_every_curated_surface_is_listed_and_loads():
     assert set(curated_names()) == set(CURATED)
     assert DEFAULT_ROAD in CURATED and CURATED[DEFAULT_ROAD]["kind"] != "analytic"
-    assert (ROADS / "captif-chipseal.LICENSE").read_text().startswith("MIT License")
+    assert (DATA / "captif-chipseal.LICENSE").read_text().startswith("MIT License")
+
+
+def test_curated_data_live_only_in_the_package():
+    assert package_roads_dir().resolve() == DATA.resolve()
+    assert sorted(p.stem for p in DATA.glob("*.npz")) == sorted(CURATED)
+    assert not list(ROADS.glob("*.npz")) and not list(ROADS.glob("*.json")), "no copies"
+    assert (ROADS / "captif-chipseal-raw" / "LICENSE").read_text().startswith("MIT License")
+
+
+def test_lookup_without_a_roads_folder_is_the_package_copy(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert curated_dir() == [package_roads_dir()]
+    assert curated_names() == sorted(CURATED)
+    f = find_curated(DEFAULT_ROAD)
+    assert f == package_roads_dir() / f"{DEFAULT_ROAD}.npz" and f.is_file()
+    assert find_curated(f"roads/{DEFAULT_ROAD}") == f
+    assert find_curated("no-such-road") is None and find_curated("../sma-0-11") is None
+
+
+def test_a_users_roads_folder_comes_first(tmp_path, monkeypatch):
+    """./roads adds surfaces and overrides a shipped one of the same name."""
+    ours = tmp_path / "roads"
+    ours.mkdir()
+    x = 0.5e-3 * np.arange(2001)
+    Road(1e-4 * np.sin(2 * np.pi * x / 0.02), 0.5e-3, name="mine").save(ours / "my-road.npz")
+    Road(np.zeros(100), 1e-3, name="override").save(ours / f"{DEFAULT_ROAD}.npz")
+    monkeypatch.chdir(tmp_path)
+    assert [d.resolve() for d in curated_dir()] == [ours.resolve(), package_roads_dir().resolve()]
+    assert set(curated_names()) == set(CURATED) | {"my-road"}
+    assert find_curated(DEFAULT_ROAD).resolve() == (ours / f"{DEFAULT_ROAD}.npz").resolve()
+    assert road_from_spec(DEFAULT_ROAD).name == "override"
+    assert road_from_spec("my-road").name == "mine"
+    assert read_road(find_curated("iso10844")).name == "iso10844", "the others: the package's"
+    assert curated_dir(tmp_path / "elsewhere") == [package_roads_dir()]
 
 
 @pytest.mark.parametrize("name", sorted(CURATED))
 def test_curated_surface(name):
     r = road_from_spec(f"roads/{name}")
     assert_allclose(r.z, road_from_spec(name).z, err_msg="bare name and roads/<name> agree")
-    f = ROADS / f"{name}.npz"
+    f = DATA / f"{name}.npz"
     assert f.stat().st_size <= 2.1e6, "compact data file"
     assert r.provenance.startswith(("measured", "synthesised"))
     assert r.periodic, "periodic, so a run of any length repeats it without a seam"
     r.check_covers(0.0, 11.2)  # 0.5 s at 80 km/h
-    info = json.loads((ROADS / f"{name}.json").read_text())
+    info = json.loads((DATA / f"{name}.json").read_text())
     m = road_mpd(r)
     assert_allclose(m.mpd * 1e3, info["mpd_mm"], rtol=1e-6, err_msg="stored summary is current")
     ts = road_texture_spectrum(r)
@@ -68,11 +118,11 @@ def test_readme_lists_every_surface_and_spectrum():
     from contactsim.roads._library import readme_tables
 
     text = (ROADS / "README.md").read_text()
-    for key, table in readme_tables(ROADS).items():
+    for key, table in readme_tables(DATA).items():
         assert table in text, f"README {key} table is stale: rerun road make --library"
     assert set(_readme_table()) == set(CURATED)
     for name in CURATED:
-        info = json.loads((ROADS / f"{name}.json").read_text())
+        info = json.loads((DATA / f"{name}.json").read_text())
         bands = dict(zip(info["texture_bands_mm"], info["texture_level_db"], strict=True))
         # the spectrum table quotes the 10 mm band of every surface
         m = re.search(rf"^\| `{re.escape(name)}` \|.*$", text.split("## Texture")[1], re.M)
@@ -90,7 +140,31 @@ def test_map_is_a_tread_wide_2d_field():
 
 @pytest.mark.parametrize("spec", ["sma-0-11-map", "sine:amp=0.5mm,wl=10mm"])
 def test_plot_of_map_and_analytic_road(tmp_path, spec):
-    from contactsim.roads._plot import plot_road
-
     out = plot_road(road_from_spec(spec), tmp_path / "r.png")
     assert out.stat().st_size > 10_000
+
+
+def test_rebuild_reproduces_the_package_copy_and_its_readme_rows(tmp_path):
+    """`road make --library DIR` regenerates the shipped files exactly (same seeds, same
+    int16 data and summaries) and rewrites the README tables it is given."""
+    names = ("captif-chipseal", "iso10844")
+    readme = tmp_path / "README.md"
+    readme.write_text((ROADS / "README.md").read_text())
+    rows = build_library(tmp_path, ROADS / "captif-chipseal-raw", names=names)
+    assert [r["name"] for r in rows] == list(names)
+    for name in names:
+        with np.load(tmp_path / f"{name}.npz") as a, np.load(DATA / f"{name}.npz") as b:
+            assert sorted(a.files) == sorted(b.files)
+            for k in a.files:
+                assert np.array_equal(a[k], b[k]), f"{name}: {k} differs from the package copy"
+        new = json.loads((tmp_path / f"{name}.json").read_text())
+        assert new == json.loads((DATA / f"{name}.json").read_text()), name
+    ours, shipped = _readme_table_of(readme), _readme_table()
+    assert set(ours) == set(names), "the tables now list what was built"
+    assert all(ours[n] == shipped[n] for n in names)
+
+
+def test_rebuilding_the_package_copy_updates_the_checkout_readme():
+    from contactsim.roads._library import _default_readme
+
+    assert _default_readme(package_roads_dir()) == REPO / "roads" / "README.md"

@@ -6,9 +6,11 @@ from numpy.testing import assert_allclose
 
 from contactsim.roads import (
     ISO8608_CLASSES,
+    ISO8608_N0,
     Road,
     RoadError,
     band_psd,
+    bands_from_wavelengths,
     illustrative_levels,
     impose_skewness,
     iso8608_class,
@@ -23,8 +25,6 @@ from contactsim.roads import (
     synthesize_profile,
     texture_spectrum,
 )
-from contactsim.roads._spectra import ISO8608_N0
-from contactsim.roads._synthesis import bands_from_wavelengths
 
 DX = 0.5e-3
 

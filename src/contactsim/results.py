@@ -43,7 +43,7 @@ _ARRAYS = (
 def third_octave_bands(f_min: float, f_max: float) -> np.ndarray:
     """Base-10 one-third-octave band centres ``10^(k/10)`` Hz covering [f_min, f_max]
     (the centres of ``contactsim.roads._spectra.third_octave_centres``)."""
-    from .roads._spectra import third_octave_centres
+    from .roads import third_octave_centres
 
     k0 = int(np.ceil(10 * np.log10(f_min)))
     k1 = int(np.floor(10 * np.log10(f_max)))
@@ -191,7 +191,8 @@ class SimulationResult:
         power[1:] *= 2.0
         if n % 2 == 0:
             power[-1] /= 2.0
-        from .roads._spectra import _MIN_BINS, band_edges
+        from .roads import MIN_BAND_BINS as _MIN_BINS
+        from .roads import band_edges
 
         f_lo = f_min if f_min is not None else max(1.0 / (n * dt), freqs[1])
         f_hi = f_max if f_max is not None else freqs[-1]

@@ -11,7 +11,7 @@ import math
 import sys
 from pathlib import Path
 
-from ..roads._spec import SPEC_HELP
+from ..roads import SPEC_HELP
 from ._common import emit_json
 from ._main import CLIError
 
@@ -130,9 +130,7 @@ def _reader_args(p: argparse.ArgumentParser) -> None:
 
 
 def _load(spec: str, args: argparse.Namespace):
-    from ..roads import read_road, road_from_spec
-    from ..roads._readers import file_kind
-    from ..roads._spec import find_curated
+    from ..roads import file_kind, find_curated, read_road, road_from_spec
 
     path = Path(spec)
     if not path.is_file():
@@ -152,13 +150,13 @@ def _load(spec: str, args: argparse.Namespace):
 
 
 def _info(args: argparse.Namespace) -> int:
-    from ..roads._analysis import road_summary
+    from ..roads import road_summary
 
     road = _load(args.spec, args)
     alpha = args.spike_alpha if args.spike_alpha and args.spike_alpha > 0 else None
     info = road_summary(road, spike_alpha=alpha, mode=args.mode)
     if args.plot:
-        from ..roads._plot import plot_road
+        from ..roads import plot_road
 
         plot_road(road, args.plot, spike_alpha=alpha, mode=args.mode)
         info["plot"] = str(args.plot)

@@ -3,25 +3,39 @@
 Heights are positive up, in metres; ``xi`` is the longitudinal road coordinate (m), ``y``
 lateral (m). Text road files are in mm. The contact engine needs only :class:`Road`
 (``height``, ``check_covers``, ``extended``) and :func:`road_from_spec`.
+
+Curated surfaces ship as package data (``contactsim/data/roads``, :func:`package_roads_dir`);
+a ``roads/`` folder in the current directory is searched first (:func:`curated_dir`).
+
+Modules import one way, bottom to top: ``_types`` (errors, :class:`RoadLike`); ``_mpd``,
+``_spectra``, ``_presets``, ``_curated``, ``_writers``; ``_analysis``; ``_road``; ``_readers``,
+``_synthesis``, ``_plot``; ``_spec``, ``_library``.
 """
 
-from ._library import CURATED, TEXTURE_PRESETS, build_library, illustrative_levels
+from ._analysis import road_summary
+from ._curated import curated_dir, curated_names, find_curated, package_roads_dir
+from ._library import CURATED, build_library
 from ._mpd import MPDResult, bin_resample, mpd, mpd_test_profile, remove_spikes, road_mpd
+from ._plot import plot_road
+from ._presets import TEXTURE_PRESETS, illustrative_levels
 from ._readers import (
     DEFAULT_MAX_GAP,
+    file_kind,
     read_asc,
     read_captif,
     read_captif_raw,
     read_road,
     read_table,
     road_from_samples,
-    save_road,
 )
-from ._road import AnalyticRoad, Road, RoadError, RoadWarning, cleat, flat, sinusoid, step
-from ._spec import SPEC_HELP, curated_names, find_curated, parse_length, road_from_spec
+from ._road import AnalyticRoad, Road, cleat, flat, sinusoid, step
+from ._spec import SPEC_HELP, parse_length, road_from_spec
 from ._spectra import (
     ISO8608_CLASSES,
+    ISO8608_N0,
+    MIN_BAND_BINS,
     TextureSpectrum,
+    band_edges,
     iso8608_class,
     iso8608_fit,
     profile_psd,
@@ -44,6 +58,8 @@ from ._synthesis import (
     synthesize_profile,
     texture_road,
 )
+from ._types import RoadError, RoadLike, RoadWarning
+from ._writers import save_road
 
 #: Spec of the default road of the README's main job (a curated textured surface).
 DEFAULT_ROAD = "sma-0-11"
@@ -53,6 +69,7 @@ __all__ = [
     "AnalyticRoad",
     "RoadError",
     "RoadWarning",
+    "RoadLike",
     "DEFAULT_ROAD",
     "DEFAULT_MAX_GAP",
     "SPEC_HELP",
@@ -64,13 +81,18 @@ __all__ = [
     "parse_length",
     "curated_names",
     "find_curated",
+    "curated_dir",
+    "package_roads_dir",
     "read_road",
+    "file_kind",
     "read_table",
     "read_asc",
     "read_captif",
     "read_captif_raw",
     "road_from_samples",
     "save_road",
+    "road_summary",
+    "plot_road",
     "mpd",
     "road_mpd",
     "MPDResult",
@@ -82,10 +104,13 @@ __all__ = [
     "road_texture_spectrum",
     "texture_level",
     "third_octave_centres",
+    "band_edges",
+    "MIN_BAND_BINS",
     "profile_psd",
     "iso8608_fit",
     "iso8608_class",
     "ISO8608_CLASSES",
+    "ISO8608_N0",
     "band_psd",
     "synthesize_profile",
     "synthesize_map",

@@ -6,7 +6,9 @@ import math
 
 import numpy as np
 
-from ._road import Road, RoadError
+from ._mpd import road_mpd
+from ._spectra import iso8608_fit, road_texture_spectrum
+from ._types import RoadError, RoadLike
 
 __all__ = ["road_summary"]
 
@@ -15,7 +17,7 @@ def _r(v: float, nd: int = 6):
     return None if v is None or not math.isfinite(v) else round(float(v), nd)
 
 
-def road_summary(road: Road, *, spike_alpha: float | None = 3.0, mode: str = "spot") -> dict:
+def road_summary(road: RoadLike, *, spike_alpha: float | None = 3.0, mode: str = "spot") -> dict:
     """Geometry and analysis of ``road`` as a JSON-ready dict (lengths in m or mm as named).
 
     Sampled roads get the ISO 13473-1 MPD (``spike_alpha``, ``mode``); analytic roads only
@@ -33,11 +35,8 @@ def road_summary(road: Road, *, spike_alpha: float | None = 3.0, mode: str = "sp
         "y_range_m": None if road.y_range is None else [_r(v) for v in road.y_range],
     }
     if road.is_analytic:
-        out["params"] = road.params
+        out["params"] = getattr(road, "params", {})
         return out
-    from ._mpd import road_mpd
-    from ._spectra import iso8608_fit, road_texture_spectrum
-
     out["rms_mm"] = _r(float(np.std(road.z)) * 1e3)
     out.update(
         {"mpd_mm": None, "n_valid_segments": 0, "texture_bands_mm": [], "texture_level_db": []}

@@ -1,10 +1,10 @@
-"""The curated surfaces of the repository's ``roads/`` folder: presets and their builder.
+"""The curated surfaces (package data ``contactsim/data/roads``): their list and builder.
 
-No published 1/3-octave texture spectra are reproduced here: the synthetic surfaces use
-*illustrative* spectrum shapes (a peak near the maximum aggregate size, linear in dB per
-octave either side), a skewness of the right sign for the surface type, and an amplitude
-calibrated to a typical MPD of CONVENTIONS section 6. Their measured MPD and spectrum are
-what the package reports for the generated data (``roads/README.md``).
+The synthetic ones come from the illustrative presets of ``_presets`` (no published
+1/3-octave texture spectrum is reproduced), the measured one from the CAPTIF station files
+that a source checkout keeps in ``roads/captif-chipseal-raw``. Their measured MPD and
+spectrum are what the package reports for the generated data (the tables of the
+checkout's ``roads/README.md``).
 """
 
 from __future__ import annotations
@@ -16,85 +16,22 @@ from typing import Any
 
 import numpy as np
 
+from ._analysis import road_summary
+from ._curated import package_roads_dir
+from ._mpd import road_mpd
+from ._presets import TEXTURE_PRESETS
+from ._readers import read_captif, read_road
 from ._road import Road
+from ._synthesis import texture_road
+from ._writers import save_road
 
 __all__ = [
-    "TEXTURE_PRESETS",
     "CURATED",
-    "illustrative_levels",
     "build_captif_chipseal",
     "build_library",
     "readme_tables",
     "update_readme",
-    "BAND_K",
 ]
-
-#: 1/3-octave band indices of the preset spectra: centre wavelengths 251 mm .. 2 mm.
-BAND_K = tuple(range(6, 28))
-
-
-def illustrative_levels(
-    peak_wavelength: float,
-    peak_db: float = 50.0,
-    rise_db_per_octave: float = 5.0,
-    fall_db_per_octave: float = 4.0,
-    k: Any = BAND_K,
-) -> tuple[np.ndarray, np.ndarray]:
-    """An illustrative texture spectrum: ``(k, levels_db)``.
-
-    Levels fall by ``rise_db_per_octave`` per octave below the peak wavelength (m) and by
-    ``fall_db_per_octave`` per octave above it. Not a measured or published spectrum.
-    """
-    k = np.asarray(k, dtype=int)
-    lam = 10.0 ** (-k / 10.0)
-    octs = np.log2(lam / peak_wavelength)
-    lv = np.where(
-        octs < 0, peak_db + rise_db_per_octave * octs, peak_db - fall_db_per_octave * octs
-    )
-    return k, lv
-
-
-def _preset(title, peak_mm, rise, fall, skew, mpd_mm, mpd_range):
-    k, lv = illustrative_levels(peak_mm * 1e-3, 50.0, rise, fall)
-    return {
-        "title": title,
-        "k": k,
-        "levels_db": lv,
-        "skewness": skew,
-        "mpd": mpd_mm * 1e-3,
-        "mpd_range_mm": mpd_range,
-        "length": 12.0,
-        "spacing": 0.5e-3,
-        "source": (
-            f"ILLUSTRATIVE (no published spectrum reproduced): peak at {peak_mm:g} mm, "
-            f"-{rise:g} dB/octave towards short and -{fall:g} dB/octave towards long "
-            f"wavelengths, level set by the MPD calibration"
-        ),
-    }
-
-
-#: Synthetic surface presets: spectrum (k, levels_db), skewness, target MPD (m), size.
-TEXTURE_PRESETS: dict[str, dict[str, Any]] = {
-    "iso10844": _preset(
-        "ISO 10844 test track (dense asphalt 0/8, MPD 0.5 +- 0.2 mm)",
-        8, 5.0, 4.0, -0.3, 0.5, "0.3-0.7",
-    ),
-    "dac-0-11": _preset(
-        "dense asphalt concrete 0/11 (typical MPD 0.5-0.9 mm)", 11, 5.0, 4.0, -0.3, 0.7, "0.5-0.9"
-    ),
-    "sma-0-8": _preset(
-        "stone mastic asphalt 0/8 (typical MPD 0.7-1.1 mm)", 8, 4.0, 4.5, -0.6, 0.9, "0.7-1.1"
-    ),
-    "sma-0-11": _preset(
-        "stone mastic asphalt 0/11 (typical MPD 0.9-1.4 mm)", 11, 4.0, 4.5, -0.6, 1.15, "0.9-1.4"
-    ),
-    "porous-asphalt": _preset(
-        "porous asphalt 0/16 (typical MPD 1.2-2.0 mm)", 16, 4.0, 5.0, -1.0, 1.6, "1.2-2.0"
-    ),
-    "surface-dressing": _preset(
-        "surface dressing / chip seal (typical MPD 1.5-3.5 mm)", 16, 6.0, 6.0, 0.5, 2.5, "1.5-3.5"
-    ),
-}  # fmt: skip
 
 #: Curated surfaces: name -> how it is built (see :func:`build_library`).
 CURATED: dict[str, dict[str, Any]] = {
@@ -120,8 +57,6 @@ def build_captif_chipseal(folder: str | Path, blend: float = 5e-3) -> Road:
     (m) raised-cosine cross-fades, then followed by the same sequence mirrored, so the
     period (~10.8 m) wraps with continuous heights (slope kinks at the two turning points).
     """
-    from ._readers import read_captif
-
     folder = Path(folder)
     parts = []
     for fn in _CAPTIF_STATIONS:
@@ -156,20 +91,35 @@ def build_captif_chipseal(folder: str | Path, blend: float = 5e-3) -> Road:
 
 
 def build_library(
-    out: str | Path, captif_folder: str | Path | None = None, names: Any = None
+    out: str | Path,
+    captif_folder: str | Path | None = None,
+    names: Any = None,
+    *,
+    readme: str | Path | None = None,
 ) -> list[dict]:
     """(Re)generate the curated surfaces into ``out`` and return their summaries.
 
     Each surface is written as ``<name>.npz`` (int16 micrometre heights) with a
     ``<name>.json`` summary (MPD, texture spectrum, ISO 8608 class) measured by the
-    package on the written data. ``captif_folder`` holds the CAPTIF station files
-    (``.dat`` or ``.dat.xz``; the repository keeps them in ``roads/captif-chipseal-raw``);
-    without it the measured surface is skipped.
-    """
-    from ._analysis import road_summary
-    from ._readers import read_road, save_road
-    from ._synthesis import texture_road
+    package on the written data. The shipped copy is :func:`package_roads_dir`
+    (``src/contactsim/data/roads`` in a source checkout).
 
+    Parameters
+    ----------
+    out : path
+        Output folder (created if missing).
+    captif_folder : path, optional
+        Folder of the CAPTIF station files (``.dat`` or ``.dat.xz``; a source checkout
+        keeps them in ``roads/captif-chipseal-raw``). Without it the measured surface is
+        skipped.
+    names : collection of str, optional
+        Build only these names of :data:`CURATED`.
+    readme : path, optional
+        README whose surface and spectrum tables are rewritten (:func:`update_readme`).
+        Default: ``out/README.md`` if it exists; else, when ``out`` is the package copy
+        inside a source checkout (``<root>/src/contactsim/data/roads``), the checkout's
+        ``<root>/roads/README.md`` if it exists; else none.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -187,8 +137,6 @@ def build_library(
         path = save_road(road, out / f"{name}.npz", compact=True)
         back = read_road(path)  # summarise what was stored (int16 um rounding included)
         info = road_summary(back)
-        from ._mpd import road_mpd
-
         a6 = road_mpd(back, spike_alpha=6.0)
         info["mpd_alpha6_mm"] = round(a6.mpd * 1e3, 6)
         info["n_valid_segments_alpha6"] = a6.n_valid_segments
@@ -202,8 +150,22 @@ def build_library(
             info["spectrum_source"] = p["source"]
         (out / f"{name}.json").write_text(json.dumps(info, indent=1, default=_json))
         rows.append(info)
-    update_readme(out)
+    readme = _default_readme(out) if readme is None else Path(readme)
+    if readme is not None:
+        update_readme(out, readme)
     return rows
+
+
+def _default_readme(out: Path) -> Path | None:
+    """The README :func:`build_library` updates by default (see there), or None."""
+    if (out / "README.md").is_file():
+        return out / "README.md"
+    pkg = package_roads_dir().resolve()
+    if out.resolve() == pkg and pkg.parents[2].name == "src":
+        f = pkg.parents[3] / "roads" / "README.md"
+        if f.is_file():
+            return f
+    return None
 
 
 _TABLE_BANDS_MM = (80.0, 40.0, 20.0, 10.0, 5.0, 2.5)
@@ -257,12 +219,25 @@ def readme_tables(folder: str | Path) -> dict[str, str]:
     return {"surfaces": "\n".join(surf), "spectra": "\n".join(spec)}
 
 
-def update_readme(folder: str | Path) -> bool:
-    """Rewrite the tables between ``<!-- begin KEY -->`` and ``<!-- end KEY -->`` in
-    ``folder/README.md`` (KEY: surfaces, spectra). Returns False if there is no README."""
+def update_readme(folder: str | Path, readme: str | Path | None = None) -> bool:
+    """Rewrite the tables between ``<!-- begin KEY -->`` and ``<!-- end KEY -->`` (KEY:
+    surfaces, spectra) of ``readme`` from the summaries in ``folder``.
+
+    Parameters
+    ----------
+    folder : path
+        Folder of the ``<name>.json`` summaries (:func:`readme_tables`).
+    readme : path, optional
+        The Markdown file to rewrite; default ``folder/README.md``.
+
+    Returns
+    -------
+    bool
+        False if the README does not exist (nothing written).
+    """
     import re
 
-    path = Path(folder) / "README.md"
+    path = Path(folder) / "README.md" if readme is None else Path(readme)
     if not path.is_file():
         return False
     text = path.read_text()

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ._road import Road, RoadError
+from ._types import RoadError, RoadLike
 
 __all__ = [
     "MPDResult",
@@ -291,7 +291,7 @@ def mpd(
     )
 
 
-def road_mpd(road: Road, *, lines: int = 5, **kw: Any) -> MPDResult:
+def road_mpd(road: RoadLike, *, lines: int = 5, **kw: Any) -> MPDResult:
     """MPD of a sampled :class:`Road` (m). Uses ``road.raw`` (drop-outs kept) when present
     (segments counted from its ``x = 0``, e.g. the CAPTIF plate edge), else the samples with
     segments counted from the first one.

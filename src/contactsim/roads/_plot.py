@@ -6,7 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ._road import Road, RoadError
+from ._mpd import road_mpd
+from ._road import Road
+from ._spectra import road_texture_spectrum
+from ._types import RoadError
 
 __all__ = ["plot_road"]
 
@@ -30,9 +33,6 @@ def plot_road(
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-
-    from ._mpd import road_mpd
-    from ._spectra import road_texture_spectrum
 
     if road.is_analytic:
         x = np.arange(0, 1.0 + 1e-12, 0.5e-3)

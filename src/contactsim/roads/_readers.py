@@ -1,4 +1,4 @@
-"""Readers and writers of road files, and the cleaning every reader shares.
+"""Readers of road files, and the cleaning every reader shares (writing: ``_writers``).
 
 Text files (CSV/TSV/whitespace ``x, z`` or ``x, y, z``, ESRI ASCII grids, CAPTIF .dat) are
 in millimetres unless told otherwise (``units=``); the package's own ``.npz``/``.h5`` files
@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from ._road import Road, RoadError, RoadWarning
+from ._road import Road
+from ._types import RoadError, RoadWarning
 
 __all__ = [
     "read_road",
-    "save_road",
     "file_kind",
     "read_table",
     "read_asc",
@@ -647,69 +647,6 @@ def _read_h5(path: Path, name: str) -> Road:
     if "z_um" in d:
         d["z"] = np.asarray(d.pop("z_um"), dtype=float) * 1e-6
     return _from_arrays(d, name, path)
-
-
-def save_road(road: Road, path: str | Path, *, compact: bool = False) -> Path:
-    """Write a sampled road to ``.npz``, ``.h5``/``.hdf5`` (m) or ``.csv``/``.tsv`` (mm).
-
-    Binary files: heights in m (``units='m'``), ``spacing``/``x0``/``y`` in m, ``name``,
-    ``provenance``, ``periodic`` and ``meta`` (JSON). ``compact=True`` stores heights as
-    int16 micrometres (``z_um``; range +-32 mm, 1 um resolution), for the curated files.
-    """
-    if road.is_analytic:
-        return road.save(path)
-    path = Path(path)
-    d: dict[str, Any] = {
-        "spacing": road.spacing,
-        "x0": road.x0,
-        "units": "m",
-        "name": road.name,
-        "provenance": road.provenance,
-        "periodic": road.periodic,
-        "meta": json.dumps(road.meta, default=str),
-    }
-    if compact:
-        zu = np.round(road.z * 1e6)
-        if np.max(np.abs(zu)) > 32767:
-            raise RoadError("heights beyond +-32.7 mm cannot be stored compactly (int16 um)")
-        d["z_um"] = zu.astype(np.int16)
-    else:
-        d["z"] = road.z
-    if road.y is not None:
-        d["y"] = road.y
-    suf = path.suffix.lower()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if suf == ".npz":
-        np.savez_compressed(path, **d)
-    elif suf in (".h5", ".hdf5"):
-        import h5py
-
-        with h5py.File(path, "w") as f:
-            g = f.create_group("road")
-            for k, v in d.items():
-                if isinstance(v, np.ndarray):
-                    g.create_dataset(k, data=v, compression="gzip", compression_opts=6)
-                else:
-                    g.attrs[k] = v
-    elif suf in (".csv", ".tsv", ".txt"):
-        sep = "\t" if suf == ".tsv" else ","
-        x = road.x * 1e3
-        note = " ".join(f"{road.name}: {road.provenance}".splitlines())  # one comment line
-        head = f"# {note}\n"
-        head += "# periodic\n" if road.periodic else ""
-        if road.y is None:
-            data = np.column_stack([x, road.z * 1e3])
-            cols = ["x_mm", "z_mm"]
-        else:
-            xx, yy = np.meshgrid(x, road.y * 1e3)
-            data = np.column_stack([xx.ravel(), yy.ravel(), road.z.ravel() * 1e3])
-            cols = ["x_mm", "y_mm", "z_mm"]
-        with open(path, "w") as fh:
-            fh.write(head + sep.join(cols) + "\n")
-            np.savetxt(fh, data, fmt="%.6f", delimiter=sep)
-    else:
-        raise RoadError(f"cannot save a road as {suf!r}: use .npz, .h5 or .csv/.tsv (mm)")
-    return path
 
 
 # --------------------------------------------------------------------------- dispatch

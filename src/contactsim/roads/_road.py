@@ -16,6 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from ._analysis import road_summary
+from ._types import RoadError, RoadWarning
+from ._writers import save_road
+
 __all__ = [
     "Road",
     "AnalyticRoad",
@@ -31,14 +35,6 @@ __all__ = [
 #: Relative slack (of ``max(1, |xi|)``) with which a road's ends count as covered, shared by
 #: :meth:`Road.covers` and :meth:`Road.height` so the two agree at the ends.
 XI_TOL = 1e-9
-
-
-class RoadError(ValueError):
-    """Bad road data or a bad request of a road; the message says what and how to fix it."""
-
-
-class RoadWarning(UserWarning):
-    """Something was done to a road that the user should know about (resampled, repeated)."""
 
 
 def _as_float_array(name: str, a: Any) -> np.ndarray:
@@ -445,14 +441,11 @@ class Road:
             ``y_range_m``, ``mpd_mm``, ``n_valid_segments``, ``texture_bands_mm``,
             ``texture_level_db``, ``iso8608_class``, ``rms_mm``.
         """
-        from ._analysis import road_summary
-
         return road_summary(self)
 
     def save(self, path: str | Path) -> Path:
-        """Write the road to ``.npz`` or ``.h5``/``.hdf5`` (heights in m, SI attributes)."""
-        from ._readers import save_road
-
+        """Write the road to ``.npz`` or ``.h5``/``.hdf5`` (heights in m, SI attributes),
+        or ``.csv``/``.tsv`` (mm); see :func:`contactsim.roads.save_road`."""
         return save_road(self, path)
 
     def __repr__(self) -> str:

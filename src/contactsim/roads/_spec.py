@@ -8,23 +8,20 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from ._road import Road, RoadError, cleat, flat, sinusoid, step
+from ._curated import curated_names, find_curated
+from ._readers import read_road
+from ._road import Road, cleat, flat, sinusoid, step
+from ._synthesis import iso8608_road, texture_road
+from ._types import RoadError
 
-__all__ = [
-    "road_from_spec",
-    "parse_length",
-    "curated_dir",
-    "curated_names",
-    "find_curated",
-    "SPEC_HELP",
-]
+__all__ = ["road_from_spec", "parse_length", "SPEC_HELP"]
 
 SPEC_HELP = (
     "road spec: 'flat'; 'sine:amp=0.5mm,wl=10mm'; 'step:h=5mm,x=0.2m'; "
     "'cleat:h=10mm,w=20mm,x=0.2m'; 'iso8608:class=C,length=100m,seed=1[,dx=10mm]'; "
     "'texture:preset=sma-0-11,length=11m,seed=1[,mpd=1.1mm]'; a file (.csv/.tsv/.txt "
     "x,z or x,y,z in mm; .asc grid in mm; .npz/.h5 in m; CAPTIF .dat); or a curated name "
-    "from roads/ (e.g. 'dac-0-11', 'roads/captif-chipseal'). Lengths take mm, m or um; "
+    "(contactsim road list; e.g. 'dac-0-11', 'roads/captif-chipseal'). Lengths take mm, m or um; "
     "a bare number is mm, except a road's length=, which needs its unit."
 )
 
@@ -95,42 +92,6 @@ def _need(kind: str, p: dict[str, str], *keys: str) -> None:
         raise RoadError(f"{kind} spec is missing {', '.join(missing)}. {SPEC_HELP}")
 
 
-def curated_dir(cwd: Path | None = None) -> list[Path]:
-    """Folders searched for curated surfaces: ``./roads`` then the package's ``roads/``."""
-    import contactsim
-
-    here = Path.cwd() if cwd is None else Path(cwd)
-    dirs = [here / "roads", Path(contactsim.__file__).resolve().parents[2] / "roads"]
-    out: list[Path] = []
-    for d in dirs:
-        if d.is_dir() and d.resolve() not in [o.resolve() for o in out]:
-            out.append(d)
-    return out
-
-
-def curated_names() -> list[str]:
-    """Names of the curated surfaces found in the ``roads/`` folders."""
-    names: set[str] = set()
-    for d in curated_dir():
-        for f in d.iterdir():
-            if f.suffix in (".npz", ".h5") and not f.name.startswith("_"):
-                names.add(f.stem)
-    return sorted(names)
-
-
-def find_curated(name: str) -> Path | None:
-    """Data file of curated surface ``name`` (``'dac-0-11'`` or ``'roads/dac-0-11'``)."""
-    stem = name[len("roads/") :] if name.startswith("roads/") else name
-    if "/" in stem or "\\" in stem or not stem:
-        return None
-    for d in curated_dir():
-        for suf in (".npz", ".h5"):
-            f = d / f"{stem}{suf}"
-            if f.is_file():
-                return f
-    return None
-
-
 def road_from_spec(spec: str | Road) -> Road:
     """Build a :class:`Road` from a specification string.
 
@@ -178,8 +139,6 @@ def road_from_spec(spec: str | Road) -> Road:
             parse_length(p["h"], "h"), parse_length(p["w"], "w"), parse_length(p.get("x", "0"))
         )
     if kind_l == "iso8608":
-        from ._synthesis import iso8608_road
-
         p = _params(
             "iso8608",
             body,
@@ -195,8 +154,6 @@ def road_from_spec(spec: str | Road) -> Road:
             kw["n_max"] = float(p["nmax"])
         return iso8608_road(p["cls"], seed=_seed("iso8608", p.get("seed", "0")), **kw)
     if kind_l == "texture":
-        from ._synthesis import texture_road
-
         p = _params(
             "texture",
             body,
@@ -223,8 +180,6 @@ def road_from_spec(spec: str | Road) -> Road:
                 kw[arg] = parse_length(p[key], key)
         return texture_road(p["preset"], seed=_seed("texture", p.get("seed", "0")), **kw)
 
-    from ._readers import read_road
-
     path = Path(text)
     if path.is_file():
         return read_road(path)
@@ -233,5 +188,5 @@ def road_from_spec(spec: str | Road) -> Road:
         return read_road(cur)
     if path.suffix.lower() in _SUFFIXES or "/" in text and not text.startswith("roads/"):
         raise RoadError(f"road file not found: {text!r} (looked relative to {Path.cwd()})")
-    known = ", ".join(curated_names()) or "(no roads/ folder found)"
+    known = ", ".join(curated_names()) or "(none found: no ./roads and no package data)"
     raise RoadError(f"unknown road spec {text!r}. Curated surfaces: {known}. {SPEC_HELP}")

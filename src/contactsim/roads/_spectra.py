@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ._road import Road, RoadError
+from ._types import RoadError, RoadLike
 
 __all__ = [
     "TextureSpectrum",
@@ -29,6 +29,7 @@ __all__ = [
     "ISO8608_CLASSES",
     "ISO8608_N0",
     "A_REF",
+    "MIN_BAND_BINS",
 ]
 
 #: Reference amplitude of texture levels, m.
@@ -44,7 +45,9 @@ ISO8608_CLASSES = {
 ISO8608_RANGE = (0.011, 2.83)
 #: default band indices k (centre frequency 10^(k/10) cycles/m): wavelengths 500 .. 0.5 mm
 _K_DEFAULT = (3, 33)
-_MIN_BINS = 4
+#: Fewest frequency bins (spacing 1 / record length) a 1/3-octave band must span to be
+#: reported as resolved, by texture spectra, ISO 8608 fits and force spectra alike.
+MIN_BAND_BINS = 4
 
 
 def third_octave_centres(k: Any) -> np.ndarray:
@@ -181,7 +184,7 @@ def texture_spectrum(
     if k is None:
         kk = np.arange(_K_DEFAULT[0], _K_DEFAULT[1] + 1)
         lo, hi = band_edges(third_octave_centres(kk))
-        ok = (hi <= 0.8 * 0.5 / spacing) & ((hi - lo) / dn >= _MIN_BINS)
+        ok = (hi <= 0.8 * 0.5 / spacing) & ((hi - lo) / dn >= MIN_BAND_BINS)
         kk = kk[ok]
     else:
         kk = np.atleast_1d(np.asarray(k, dtype=int))
@@ -199,7 +202,7 @@ def texture_spectrum(
     return TextureSpectrum(k=kk, wavelength=1.0 / third_octave_centres(kk), a_rms=a[order])
 
 
-def road_texture_spectrum(road: Road, *, lines: int = 16, **kw: Any) -> TextureSpectrum:
+def road_texture_spectrum(road: RoadLike, *, lines: int = 16, **kw: Any) -> TextureSpectrum:
     """Texture spectrum of a sampled road; a periodic profile uses its exact periodogram.
 
     A 2D map: mean square over ``lines`` evenly spaced rows (all rows if fewer). Keywords
@@ -248,7 +251,7 @@ def iso8608_fit(
         nperseg = _default_nperseg(z.size, spacing, 20.0)
     n, g = profile_psd(z, spacing, nperseg=nperseg)
     lo, hi = n_range or ISO8608_RANGE
-    lo = max(lo, _MIN_BINS * (n[1] - n[0]) if n.size > 1 else math.inf)
+    lo = max(lo, MIN_BAND_BINS * (n[1] - n[0]) if n.size > 1 else math.inf)
     hi = min(hi, 0.4 * 0.5 / spacing)
     sel = (n >= lo) & (n <= hi)
     if np.count_nonzero(sel) < 3:

@@ -15,7 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from ._road import Road, RoadError, RoadWarning
+from ._mpd import road_mpd
+from ._presets import TEXTURE_PRESETS
+from ._road import Road
 from ._spectra import (
     A_REF,
     ISO8608_CLASSES,
@@ -24,6 +26,7 @@ from ._spectra import (
     band_edges,
     third_octave_centres,
 )
+from ._types import RoadError, RoadWarning
 
 __all__ = [
     "band_psd",
@@ -363,8 +366,6 @@ def calibrate_mpd(
     (Road, float)
         The scaled road and the scale factor applied.
     """
-    from ._mpd import road_mpd
-
     if not (math.isfinite(target) and target > 0):
         raise RoadError(f"target MPD must be positive (m), got {target}")
     scale = 1.0
@@ -509,8 +510,6 @@ def texture_road(
     a 2D map with lateral spacing ``dy`` (default 1 mm) and correlation
     ``lateral_correlation`` (m; default near-isotropic). Lengths in m; periodic.
     """
-    from ._library import TEXTURE_PRESETS
-
     key = preset.strip().lower()
     if key not in TEXTURE_PRESETS:
         raise RoadError(
