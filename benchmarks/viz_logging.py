@@ -3,7 +3,9 @@
 Two parts, measured in one run:
 1. synthetic results of (steps, contact nodes) sizes: log time, file size, frames;
 2. if the contact engine is installed (``contactsim.simulate``), a real simulation on the
-   built-in tyre: simulation time, log time, and their ratio ``log_over_sim``.
+   built-in tyre: simulation time, log time (flat strip; with the tyre surface; with the
+   road strip, whose heights ``contactsim.study.viewer_inputs`` samples in
+   ``road_strip_s``), and their ratio ``log_over_sim``.
 
 Usage: ``python benchmarks/viz_logging.py [--json] [--sizes 2000x100 5000x400]
 [--tyre builtin:ring-loaded] [--duration 0.2] [--dt 1e-4] [--speed-kmh 60]``
@@ -60,11 +62,11 @@ def synthetic_rows(sizes, tmp: Path):
     from contactsim.viz import log_result
 
     rows = []
-    log_result(_Result(20, 10), tmp / "warmup.rrd", campbell_speeds_kmh=None)  # imports
+    log_result(_Result(20, 10), tmp / "warmup.rrd")  # imports
     for nt, nc in sizes:
         r = _Result(nt, nc)
         path = tmp / f"syn_{nt}_{nc}.rrd"
-        st = log_result(r, path, campbell_speeds_kmh=None)
+        st = log_result(r, path)
         rows.append(
             {
                 "case": "synthetic",
@@ -82,6 +84,7 @@ def synthetic_rows(sizes, tmp: Path):
 def simulation_row(args, tmp: Path):
     try:
         from contactsim.contact import simulate
+        from contactsim.study import viewer_inputs
         from contactsim.tyres import resolve
         from contactsim.viz import log_result
     except ImportError as exc:
@@ -100,16 +103,21 @@ def simulation_row(args, tmp: Path):
     t0 = time.perf_counter()
     res = simulate(tyre, args.road, speed_kmh=args.speed_kmh, duration=args.duration, dt=args.dt)
     sim_s = time.perf_counter() - t0
+    # the road heights under the patch, computed outside the viewer (as the CLI does)
+    t0 = time.perf_counter()
+    inputs = viewer_inputs(res, road="flat" if args.road is None else args.road)
+    inputs_s = time.perf_counter() - t0
     # best of two: the first call also pays one-off imports
     st = min(
-        (log_result(res, tmp / "sim.rrd", campbell_speeds_kmh=None) for _ in range(2)),
+        (log_result(res, tmp / "sim.rrd") for _ in range(2)),
         key=lambda s: s.seconds,
     )
     st_t = min(
-        (
-            log_result(res, tmp / "sim_tyre.rrd", tyre=tyre, campbell_speeds_kmh=None)
-            for _ in range(2)
-        ),
+        (log_result(res, tmp / "sim_tyre.rrd", tyre=tyre) for _ in range(2)),
+        key=lambda s: s.seconds,
+    )
+    st_r = min(
+        (log_result(res, tmp / "sim_road.rrd", **inputs) for _ in range(2)),
         key=lambda s: s.seconds,
     )
     return {
@@ -120,6 +128,8 @@ def simulation_row(args, tmp: Path):
         "sim_s": sim_s,
         "log_s": st.seconds,
         "log_with_tyre_s": st_t.seconds,
+        "road_strip_s": inputs_s,
+        "log_with_road_s": st_r.seconds,
         "log_over_sim": st.seconds / sim_s,
         "log_with_tyre_over_sim": st_t.seconds / sim_s,
         "file_mb": st_t.file_bytes / 1e6,

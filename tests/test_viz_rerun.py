@@ -7,7 +7,7 @@ import pytest
 import rerun as rr
 
 from _viz_fixtures import make_result, read_rrd, tread_basis
-from contactsim.viz import frame_indices, log_result, pick_nodes
+from contactsim.viz import RoadStrip, frame_indices, log_result, pick_nodes
 from contactsim.viz._colormap import GREY, colormap
 
 
@@ -26,9 +26,7 @@ def result():
 def logged(tmp_path_factory, result):
     path = tmp_path_factory.mktemp("rrd") / "run.rrd"
     rr.set_strict_mode(True)
-    stats = log_result(
-        result, path, frame_rate=1000.0, tyre=tread_basis(), campbell_speeds_kmh=None
-    )
+    stats = log_result(result, path, frame_rate=1000.0, tyre=tread_basis())
     return path, stats, read_rrd(path)
 
 
@@ -148,8 +146,11 @@ def test_road_strip_follows_road(tmp_path, result):
     def road(xi, y):
         return amp * np.sin(2 * np.pi * xi / wl) + 0 * y
 
+    from contactsim.study import road_strip
+
     path = tmp_path / "road.rrd"
-    log_result(result, path, decimate=50, road=road, blueprint=False)
+    st = log_result(result, path, decimate=50, road_strip=road_strip(result, road), blueprint=False)
+    assert not st.notes, st.notes
     d = read_rrd(path)
     rows = d["/road/strip"]["rows"]
     idx = np.arange(0, len(result.t), 50)
@@ -202,8 +203,9 @@ def test_bad_inputs(tmp_path, result):
         log_result(replace(result, node_disp=bad), tmp_path / "b.rrd")
     with pytest.raises(ValueError, match="strictly increasing"):
         log_result(replace(result, t=result.t[::-1].copy()), tmp_path / "c.rrd")
+    strip = RoadStrip(x=[0.0, 0.1], y=[-0.1, 0.1], z=np.zeros((2, 2)))
     with pytest.raises(ValueError, match="no speed"):
-        log_result(replace(result, params={}), tmp_path / "d.rrd", road=lambda x, y: 0 * x)
+        log_result(replace(result, params={}), tmp_path / "d.rrd", road_strip=strip)
     with pytest.raises(ValueError, match="nowhere to log"):
         log_result(result)
     with pytest.raises(ValueError, match="not a contact-node index"):
@@ -212,7 +214,7 @@ def test_bad_inputs(tmp_path, result):
         log_result(object(), tmp_path / "f.rrd")
     shifted = replace(result, node_xy=result.node_xy + [0.5, 0.0])
     with pytest.raises(ValueError, match="does not belong to this result"):
-        log_result(shifted, tmp_path / "g.rrd", tyre=tread_basis(), campbell_speeds_kmh=None)
+        log_result(shifted, tmp_path / "g.rrd", tyre=tread_basis())
 
 
 def test_spawn_without_display_is_a_clear_error(tmp_path, result, monkeypatch):
@@ -225,13 +227,14 @@ def test_spawn_without_display_is_a_clear_error(tmp_path, result, monkeypatch):
 def test_campbell_panel_equals_rolling_tyre(tmp_path):
     from _viz_fixtures import analytic_ring, result_for
     from contactsim.rolling import RollingModel, campbell
+    from contactsim.study import campbell_data
 
     basis = analytic_ring()
     model = RollingModel.from_basis(basis)
     res = result_for(basis)
     path = tmp_path / "campbell.rrd"
     speeds = (0.0, 50.0, 100.0)
-    st = log_result(res, path, tyre=model, campbell_speeds_kmh=speeds, campbell_modes=8)
+    st = log_result(res, path, tyre=model, campbell=campbell_data(model, speeds, n_modes=8))
     d = read_rrd(path)
     assert {"/campbell/frequencies", "/campbell/diagram", "/tyre/surface"} <= set(d)
     rows = d["/campbell/frequencies"]["rows"]
@@ -260,12 +263,14 @@ def test_campbell_data_keeps_the_tyres_damping_and_skips_unstable(monkeypatch):
     from _viz_fixtures import analytic_ring
     from contactsim.rolling import RollingModel, RollingTyre, UnstablePoleError, campbell
     from contactsim.rolling import _campbell as cmod
-    from contactsim.viz import campbell_data
+    from contactsim.study import campbell_data
 
     model = RollingModel.from_basis(analytic_ring())
     speeds = (0.0, 50.0, 100.0)
     tyre = RollingTyre(model, alpha=40.0, beta=2e-5)
-    sp, got, notes = campbell_data(tyre, speeds, n_modes=6)
+    cd = campbell_data(tyre, speeds, n_modes=6)
+    sp, got, notes = cd.speeds_kmh, cd.frequencies_hz, list(cd.notes)
+    assert cd.seconds > 0 and cd.title == model.name
     ref = campbell(model, speeds, n_freq=6, alpha=40.0, beta=2e-5)["frequencies_hz"]
     np.testing.assert_allclose(got, ref, rtol=1e-12)
     default = campbell(model, speeds, n_freq=6)["frequencies_hz"]
@@ -283,7 +288,8 @@ def test_campbell_data_keeps_the_tyres_damping_and_skips_unstable(monkeypatch):
     d = campbell(model, speeds, n_freq=6, skip_unstable=True)
     assert d["skipped_kmh"] == [50.0] and list(d["speeds_kmh"]) == [0.0, 100.0]
     assert d["frequencies_hz"].shape == (2, 6) and "50 km/h skipped" in d["notes"][0]
-    sp, got, notes = campbell_data(model, speeds, n_modes=6)
+    cd = campbell_data(model, speeds, n_modes=6)
+    sp, got, notes = cd.speeds_kmh, cd.frequencies_hz, cd.notes
     assert list(sp) == [0.0, 100.0] and got.shape == (2, 6) and len(notes) == 1
     with pytest.raises(UnstablePoleError):
         campbell(model, speeds, n_freq=6)
@@ -297,7 +303,7 @@ def test_refined_ring_extruded_to_its_tread_width(tmp_path):
     basis = build_ring(n_elements=90, n_modes=12, contact_refine=(np.radians(15), np.radians(1)))
     res = result_for(basis, nt=20)
     path = tmp_path / "refined.rrd"
-    log_result(res, path, tyre=basis, campbell_speeds_kmh=None)
+    log_result(res, path, tyre=basis)
     v = np.array(read_rrd(path)["/tyre/surface"]["rows"][0][1]["Mesh3D:vertex_positions"])
     cn = basis.contact_nodes
     th = np.sort(np.asarray(basis.theta_ref)[cn])
@@ -312,7 +318,7 @@ def test_pressure_from_the_results_own_node_area(tmp_path, result):
     from dataclasses import replace
 
     res = replace(result, node_area=np.full(result.node_xy.shape[0], 0.01 * 0.02))
-    st = log_result(res, tmp_path / "area.rrd", max_frames=5, campbell_speeds_kmh=None)
+    st = log_result(res, tmp_path / "area.rrd", max_frames=5)
     assert st.colour_quantity == "pressure_Pa"
     q = res.node_force[res.node_force > 0] / (0.01 * 0.02)
     assert st.colour_range[1] > 0.5 * np.percentile(q, 99.0)
@@ -321,8 +327,108 @@ def test_pressure_from_the_results_own_node_area(tmp_path, result):
 def test_auto_road_says_when_it_cannot_recreate_the_road(tmp_path, result):
     from dataclasses import replace
 
+    from contactsim.study import viewer_inputs
+
     res = replace(result, params={**result.params, "road": "<Road ISO 10844>"})
-    st = log_result(res, tmp_path / "auto.rrd", max_frames=3, campbell_speeds_kmh=None)
+    inputs = viewer_inputs(res)
+    assert inputs["road_strip"] is None and inputs["campbell"] is None
+    st = log_result(res, tmp_path / "auto.rrd", max_frames=3, **inputs)
     assert any("no road_spec" in n and "road=" in n for n in st.notes), st.notes
-    st = log_result(result, tmp_path / "flat.rrd", max_frames=3, campbell_speeds_kmh=None)
+    st = log_result(result, tmp_path / "flat.rrd", max_frames=3, **viewer_inputs(result))
     assert not any("road_spec" in n for n in st.notes), st.notes
+    assert not st.notes, "a result without a road needs no note"
+
+
+def test_removed_arguments_name_their_replacements(tmp_path, result):
+    """The viewer no longer computes: road= and Campbell speeds say what to pass instead."""
+    with pytest.raises(TypeError, match=r"road_strip=.*viewer_inputs"):
+        log_result(result, tmp_path / "a.rrd", road=lambda x, y: 0 * x)
+    with pytest.raises(TypeError, match=r"campbell=.*campbell_data"):
+        log_result(result, tmp_path / "b.rrd", campbell_speeds_kmh=(0.0, 50.0))
+    with pytest.warns(DeprecationWarning, match="ignored"):
+        st = log_result(result, tmp_path / "c.rrd", max_frames=2, campbell_speeds_kmh=None)
+    assert "/campbell/frequencies" not in st.entities
+    with pytest.raises(TypeError, match="RoadStrip"):
+        log_result(result, tmp_path / "d.rrd", road_strip=np.zeros((3, 3)))
+
+
+def test_campbell_panel_from_a_plain_dict_and_notes(tmp_path, result):
+    """campbell= takes rolling.campbell's dict; its notes and the caller's reach /info."""
+    speeds = np.array([0.0, 40.0, 80.0])
+    freqs = np.array([[50.0, 60.0], [49.0, 61.0], [47.0, 63.0]])
+    path = tmp_path / "dict.rrd"
+    st = log_result(
+        result,
+        path,
+        max_frames=3,
+        campbell={"speeds_kmh": speeds, "frequencies_hz": freqs, "notes": ["120 km/h skipped"]},
+        notes=["from the caller"],
+    )
+    d = read_rrd(path)
+    np.testing.assert_array_equal(d["/campbell/frequencies"]["time"], [0, 40, 80])
+    got = np.array([r[1]["Scalars:scalars"] for r in d["/campbell/frequencies"]["rows"]])
+    np.testing.assert_array_equal(got, freqs)
+    assert st.notes == ["from the caller", "120 km/h skipped"]
+    info = d["/info"]["static"]["TextDocument:text"][0]
+    info = info[0] if isinstance(info, list) else info
+    assert "from the caller" in info and "120 km/h skipped" in info
+    with pytest.raises(ValueError, match="n_speeds, n_modes"):
+        log_result(result, tmp_path / "bad.rrd", campbell=(speeds, freqs[:2]))
+
+
+def test_road_strip_columns_move_with_the_road(tmp_path, result):
+    """Each frame shows the strip's own samples under the patch, shifted by V t + xi0; a
+    strip too short for the run is shown clamped, with a note."""
+    x = np.arange(-0.2, 0.3, 0.004)
+    y = np.linspace(-0.06, 0.06, 4)
+    z = np.sin(x / 0.01)[:, None] * 1e-3 + 0 * y
+    strip = RoadStrip(x, y, z)
+    path = tmp_path / "cols.rrd"
+    res = result  # 0.03 s at 60 km/h: xi0 = 0, the patch travels 0.5 m
+    st = log_result(res, path, decimate=100, road_strip=strip, blueprint=False)
+    rows = read_rrd(path)["/road/strip"]["rows"]
+    v = 60 / 3.6
+    for k, (_, row) in enumerate(rows):
+        p = np.array(row["Mesh3D:vertex_positions"], dtype=float)
+        xi = p[:, 0] + v * res.t[100 * k]
+        j = np.rint((xi - x[0]) / 0.004).astype(int)
+        np.testing.assert_allclose(xi, x[j], atol=1e-6, err_msg="vertices are strip columns")
+        np.testing.assert_allclose(p[:, 2], -0.3 + z[j, 0], atol=2e-7)
+        assert set(np.round(p[:, 1], 6)) == set(np.round(y, 6))
+    assert any("road_strip covers xi" in n for n in st.notes), st.notes
+    assert len({len(r[1]["Mesh3D:vertex_positions"]) for r in rows}) == 1
+
+
+def test_viz_imports_none_of_the_numerics():
+    """viz/ receives data: no import of contact/, rolling/, tyres/, roads/, basis/,
+    results.py or study/ (the deprecated forwards go through importlib, lazily)."""
+    import ast
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import contactsim.viz as viz
+
+    forbidden = ("contact", "rolling", "tyres", "roads", "basis", "results", "study", "_models")
+    for f in Path(viz.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(f.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                names = [node.module or ""] + [a.name for a in node.names]
+                if node.level >= 2 or (node.module or "").startswith("contactsim"):
+                    assert not any(n.split(".")[0] in forbidden for n in names if n), (
+                        f"{f.name}:{node.lineno} imports {names}"
+                    )
+            elif isinstance(node, ast.Import):
+                for a in node.names:
+                    assert not a.name.startswith("contactsim."), f"{f.name}: {a.name}"
+    code = (
+        "import sys, contactsim.viz\n"
+        "bad = [m for m in sys.modules if m.split('.')[0] in ('rerun', 'matplotlib') or "
+        "(m.startswith('contactsim.') and not m.startswith('contactsim.viz'))]\n"
+        "print(bad); sys.exit(1 if bad else 0)"
+    )
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    env = dict(os.environ, PYTHONPATH=src + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert p.returncode == 0, p.stdout + p.stderr

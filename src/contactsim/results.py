@@ -258,55 +258,20 @@ class SimulationResult:
     def plot(self, path: str | os.PathLike | None = None):
         """Quick figure: total force, contact area, centroid x and the last force map.
 
-        Returns the matplotlib Figure; saved to ``path`` (png, pdf, ...) when given.
+        Returns the matplotlib Figure; saved to ``path`` (png, pdf, ...) when given. Drawn
+        by :func:`contactsim.viz.plot_result`.
         """
-        import matplotlib
+        from .viz import plot_result
 
-        if path is not None:
-            matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
-        t_ms = self.t * 1e3
-        ax[0, 0].plot(t_ms, self.total_force)
-        ax[0, 0].set(xlabel="t (ms)", ylabel="total force (N)", title="total contact force")
-        ax[0, 1].plot(t_ms, self.contact_area * 1e6)
-        ax[0, 1].set(xlabel="t (ms)", ylabel="contact area (mm$^2$)", title="contact area")
-        ax[1, 0].plot(t_ms, self.centroid[:, 0] * 1e3)
-        ax[1, 0].set(xlabel="t (ms)", ylabel="centroid x (mm)", title="force centroid (+x fwd)")
-        ax11 = ax[1, 1]
-        if np.ptp(self.node_xy[:, 1]) < 1e-9:  # one circumferential line: force along x
-            order = np.argsort(self.node_xy[:, 0])
-            x_mm = self.node_xy[order, 0] * 1e3
-            ax11.plot(x_mm, self.node_force[-1, order], ".-", label=f"t = {t_ms[-1]:.1f} ms")
-            ax11.plot(x_mm, self.node_force[:, order].mean(axis=0), "k--", label="time mean")
-            ax11.legend()
-            ax11.set(xlabel="x (mm)", ylabel="node force (N)", title="contact forces")
-        else:
-            sc = ax11.scatter(
-                self.node_xy[:, 0] * 1e3,
-                self.node_xy[:, 1] * 1e3,
-                c=self.node_force[-1],
-                cmap="viridis",
-                s=12,
-            )
-            fig.colorbar(sc, ax=ax11, label="node force (N)")
-            ax11.set(xlabel="x (mm)", ylabel="y (mm)", title=f"forces at t = {t_ms[-1]:.1f} ms")
-        title = (
-            f"{self.params.get('tyre', '')} on {self.params.get('road', '')}, "
-            f"{self.params.get('speed_kmh', float('nan')):.0f} km/h"
-        )
-        fig.suptitle(title + (" (interrupted)" if self.interrupted else ""))
-        if path is not None:
-            fig.savefig(path, dpi=110)
-            plt.close(fig)
-        return fig
+        return plot_result(self, path)
 
     def log_rerun(self, path: str | os.PathLike | None, **kwargs):
         """Write an .rrd recording (total force and centroid series, the contact patch as
         points coloured by force with force arrows, the road strip) via
         :func:`contactsim.viz.log_result`; keyword arguments (``spawn=True``, ``tyre=``,
-        ...) are passed on."""
+        ``road_strip=``, ``campbell=``, ...) are passed on unchanged. The road strip and
+        the Campbell panel are drawn only when given:
+        ``result.log_rerun(path, **contactsim.study.viewer_inputs(result, road=...))``."""
         try:
             from .viz import log_result
         except ImportError as exc:

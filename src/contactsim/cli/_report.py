@@ -57,7 +57,7 @@ def _handler(args) -> int:
     import json
     import sys
 
-    from ..viz._report import StudyConfig, run_paper_study
+    from ..study import StudyConfig, run_paper_study
 
     unloaded, loaded, heavy = args.unloaded, args.loaded, args.heavy
     if args.quick:

@@ -192,12 +192,19 @@ def handler(args) -> int:
     if args.plot:
         result.plot(args.plot)
     rrd = None
+    viewer = {}
+    if not args.no_rrd or args.spawn:
+        from ..study import viewer_inputs
+
+        # the viewer computes nothing: the road heights under the patch come from the run's
+        # road, re-created from params["road_spec"] (road="auto")
+        viewer = viewer_inputs(result)
     if not args.no_rrd:
         from pathlib import Path
 
         rrd = args.rrd or str(Path(args.out).with_suffix(".rrd"))
         try:
-            result.log_rerun(rrd)
+            result.log_rerun(rrd, **viewer)
         except ImportError as exc:
             if args.rrd:
                 raise CLIError(f"cannot write {args.rrd}: {exc}") from exc
@@ -206,7 +213,7 @@ def handler(args) -> int:
             rrd = None
     if args.spawn:
         try:
-            result.log_rerun(None, spawn=True)
+            result.log_rerun(None, spawn=True, **viewer)
         except (ImportError, RuntimeError) as exc:
             raise CLIError(f"--spawn: {exc} (the result was saved to {args.out})") from exc
     summary = result.summary()

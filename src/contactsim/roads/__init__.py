@@ -30,6 +30,7 @@ from ._spectra import (
     texture_spectrum,
     third_octave_centres,
 )
+from ._strip import sample_strip
 from ._synthesis import (
     band_psd,
     bands_from_wavelengths,
@@ -61,6 +62,7 @@ __all__ = [
     "step",
     "cleat",
     "road_from_spec",
+    "sample_strip",
     "parse_length",
     "curated_names",
     "find_curated",

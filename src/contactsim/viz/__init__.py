@@ -1,16 +1,31 @@
 """Viewing results: Rerun logging and blueprints, matplotlib figures (imported lazily).
 
-Nothing here imports rerun or matplotlib at import time.
+The viewer receives data and computes none: it draws the arrays of a result (read
+duck-typed), a tyre's geometry, and the Campbell data and road heights its caller passes in
+(:class:`CampbellData`, :class:`RoadStrip`; ``contactsim.study.viewer_inputs`` computes
+them). Nothing here imports rerun or matplotlib at import time, nor the numerics of
+``contactsim``.
+
+Deprecated forwards (the only upward imports, made lazily on first access):
+``campbell_data`` -> ``contactsim.study.campbell_data``; ``run_paper_study`` and
+``StudyConfig`` -> ``contactsim.study``.
 """
 
+import importlib
+import warnings
+
 from ._blueprint import default_blueprint
+from ._data import CampbellData, RoadStrip, strip_layout
+from ._paper import plot_contact_forces, plot_eigen_load, plot_eigen_speed, plot_green_grid
 from ._plots import campbell_figure, campbell_png, plot_campbell, plot_green
-from ._rerun import LogStats, campbell_data, frame_indices, log_result, pick_nodes
+from ._rerun import LogStats, frame_indices, log_result, pick_nodes
+from ._result_plot import plot_result
 from ._viewer import check_rrd_file, display_available, no_display_message, viewer_command
 
 __all__ = [
+    "CampbellData",
     "LogStats",
-    "campbell_data",
+    "RoadStrip",
     "campbell_figure",
     "campbell_png",
     "check_rrd_file",
@@ -21,6 +36,33 @@ __all__ = [
     "no_display_message",
     "pick_nodes",
     "plot_campbell",
+    "plot_contact_forces",
+    "plot_eigen_load",
+    "plot_eigen_speed",
     "plot_green",
+    "plot_green_grid",
+    "plot_result",
+    "strip_layout",
     "viewer_command",
 ]
+
+#: name -> (module, attribute) of the deprecated forwards
+_MOVED = {
+    "campbell_data": ("contactsim.study._viewer", "_campbell_data_tuple"),
+    "run_paper_study": ("contactsim.study", "run_paper_study"),
+    "StudyConfig": ("contactsim.study", "StudyConfig"),
+}
+
+
+def __getattr__(name: str):
+    if name in _MOVED:
+        mod, attr = _MOVED[name]
+        new = f"contactsim.study.{name}"
+        warnings.warn(
+            f"contactsim.viz.{name} moved to {new}"
+            + (" (it returns a contactsim.viz.CampbellData)" if name == "campbell_data" else ""),
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(importlib.import_module(mod), attr)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -16,18 +16,22 @@ timeline ``time``, a duration in seconds of simulated time):
 ``/patch/arrows``              Arrows3D, road force on each loaded node, pointing up (+z),
                                length ``force * arrow_scale`` (m/N, in ``/info``); per frame
 ``/road/strip``                Mesh3D, road surface under the patch; static on a flat road,
-                               per logged frame when a road is given
+                               per logged frame when ``road_strip`` heights are given
 ``/tyre/surface``              Mesh3D (tyre given): tread surface near the contact zone,
                                contact nodes displaced by ``u * disp_scale``, coloured by
                                pressure; per logged frame
-``/campbell/frequencies``      Scalars (tyre given): lowest Eulerian eigenfrequencies, Hz, on
-                               the sequence timeline ``speed_kmh``
-``/campbell/diagram``          EncodedImage (tyre given): the eigenfrequency-vs-speed plot
+``/campbell/frequencies``      Scalars (``campbell`` given): lowest Eulerian eigenfrequencies,
+                               Hz, on the sequence timeline ``speed_kmh``
+``/campbell/diagram``          EncodedImage (``campbell`` given): eigenfrequency-vs-speed plot
 ``/info``                      TextDocument: run parameters, units, colour scale, decimation
 =============================  ================================================================
 
 Series are sent with ``send_columns`` (one call per entity), 3D frames are decimated in time
 to ``frame_rate`` (Hz of simulated time) or an explicit stride ``decimate``.
+
+The viewer computes no physics: the Campbell data and the road heights are passed in
+(:class:`~contactsim.viz.CampbellData`, :class:`~contactsim.viz.RoadStrip`);
+``contactsim.study.viewer_inputs`` computes both from a run, its tyre and its road.
 """
 
 from __future__ import annotations
@@ -42,10 +46,12 @@ from typing import Any
 import numpy as np
 
 from ._colormap import GREY, colormap
+from ._data import CampbellData, RoadStrip, strip_layout
 
-__all__ = ["log_result", "LogStats", "frame_indices", "pick_nodes", "campbell_data"]
+__all__ = ["log_result", "LogStats", "frame_indices", "pick_nodes"]
 
 _KMH = 1.0 / 3.6
+_UNSET = object()  # marks arguments not given (removed keywords)
 
 
 @dataclass
@@ -59,9 +65,10 @@ class LogStats:
     n_steps, n_frames, stride : int
         Time steps in the result, 3D frames logged, steps between frames.
     seconds : float
-        Wall time of the whole logging call, s (including the Campbell data).
+        Wall time of the whole logging call, s.
     campbell_seconds : float
-        Part of ``seconds`` spent computing eigenfrequencies vs speed, s.
+        Time the caller spent computing the Campbell data (``CampbellData.seconds``), s;
+        not part of ``seconds``.
     file_bytes : int or None
         Size of the .rrd, bytes.
     entities : list of str
@@ -239,48 +246,9 @@ def _node_labels(nodes, nc: int, node_xy: np.ndarray) -> dict[str, int]:
 
 
 def _speed_m_s(params: dict) -> float | None:
-    for key, fac in (("speed_m_s", 1.0), ("speed", 1.0), ("speed_kmh", _KMH)):
-        if key in params and params[key] is not None:
-            return float(params[key]) * fac
-    return None
-
-
-def _auto_road(params: dict, speed):
-    """The run's road from ``params["road_spec"]`` (written by ``contactsim simulate``), or
-    None (flat strip) with a note saying why."""
-    spec = params.get("road_spec")
-    if not spec:
-        other = params.get("road")
-        if other is not None and str(other) != "flat":
-            return None, (
-                f"result.params has road {str(other)[:60]!r} but no road_spec to re-create it: "
-                "flat strip shown; pass road= (a Road, spec or h(xi, y)) to draw it"
-            )
-        return None, None
-    if speed is None:
-        return None, None
-    if str(spec) == "flat":
-        return None, None
-    try:
-        from ..roads import road_from_spec
-
-        return road_from_spec(str(spec)), None
-    except (ImportError, ValueError, OSError) as exc:
-        return None, f"road {spec!r} not re-created for the strip ({exc}); flat strip shown"
-
-
-def _road_height_fn(road):
-    """A vectorised ``h(xi, y) -> z`` (m) from a callable or an object with a height method."""
-    if road is None:
-        return None
-    for name in ("height", "heights", "height_at", "__call__"):
-        fn = getattr(road, name, None)
-        if callable(fn):
-            return fn
-    raise ValueError(
-        f"road ({type(road).__name__}) is neither callable as h(xi, y) -> z in metres nor has "
-        "a .height(xi, y) method"
-    )
+    """Travel speed, m/s, from ``params["speed_kmh"]`` (km/h; written by ``simulate``)."""
+    v = params.get("speed_kmh")
+    return None if v is None else float(v) * _KMH
 
 
 # ----------------------------------------------------------------------------- geometry
@@ -290,22 +258,6 @@ def _grid_triangles(nx: int, ny: int) -> np.ndarray:
     b = a + ny
     tri = np.concatenate([np.stack([a, b, a + 1], 1), np.stack([a + 1, b, b + 1], 1)])
     return tri.astype(np.uint32)
-
-
-def _strip_grid(node_xy: np.ndarray, nx_max: int = 160, ny_max: int = 24):
-    """(x, y) vertex grid of the road strip: the patch bounding box plus a margin."""
-    x, y = node_xy[:, 0], node_xy[:, 1]
-    lx = max(float(np.ptp(x)), 0.02)
-    ly = max(float(np.ptp(y)), 0.02)
-    ux = np.unique(np.round(x, 6))
-    dx = float(np.median(np.diff(ux))) if ux.size > 1 else lx / 20
-    x0, x1 = float(x.min()) - 0.5 * lx, float(x.max()) + 0.5 * lx
-    y0, y1 = float(y.min()) - 0.15 * ly, float(y.max()) + 0.15 * ly
-    nx = int(min(nx_max, max(8, math.ceil((x1 - x0) / max(dx, 1e-6)) + 1)))
-    uy = np.unique(np.round(y, 6))
-    ny = int(min(ny_max, max(2, uy.size + 2)))
-    gx, gy = np.meshgrid(np.linspace(x0, x1, nx), np.linspace(y0, y1, ny), indexing="ij")
-    return gx.ravel(), gy.ravel(), nx, ny
 
 
 def _tyre_parts(tyre):
@@ -430,61 +382,6 @@ def _tyre_mesh(tyre, node_xy: np.ndarray, window: float):
     return verts, tri[good].astype(np.uint32), vert_of_node, node_area, road_z
 
 
-# ----------------------------------------------------------------------------- campbell
-def campbell_data(
-    tyre,
-    speeds_kmh=(0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 120.0),
-    *,
-    n_modes: int = 30,
-    rolling_radius: float | None = None,
-    **tyre_kw,
-):
-    """Lowest Eulerian eigenfrequencies vs speed (a Campbell diagram's data).
-
-    Parameters
-    ----------
-    tyre : RollingModel, ModalBasis or RollingTyre
-        The tyre (a ModalBasis is reduced with ``RollingModel.from_basis``).
-    speeds_kmh : sequence of float
-        Travel speeds, km/h.
-    n_modes : int
-        How many of the lowest eigenfrequencies to keep per speed.
-    rolling_radius : float, optional
-        m; default the model's rolling radius.
-    **tyre_kw
-        Passed to ``RollingTyre`` (alpha 1/s, beta s, damping_form, ...); for a
-        RollingTyre its own alpha, beta, zeta and damping_form are the defaults.
-
-    Returns
-    -------
-    speeds_kmh : (ns,) array of the speeds that worked
-    freqs_hz : (ns, n_modes) array, Hz, ascending per row (NaN pads missing modes)
-    notes : list of str, one per speed skipped for unstable poles
-    """
-    from ..rolling import RollingModel, campbell
-
-    model = getattr(tyre, "model", tyre)
-    if model is not tyre:  # a RollingTyre: keep its damping, not the defaults
-        for k in ("alpha", "beta", "zeta", "damping_form"):
-            if hasattr(tyre, k):
-                tyre_kw.setdefault(k, getattr(tyre, k))
-    if not hasattr(model, "G1"):
-        model = RollingModel.from_basis(model, nodes="contact")  # rows do not matter here
-    d = campbell(
-        model,
-        np.asarray(speeds_kmh, dtype=float),
-        n_freq=n_modes,
-        rolling_radius=rolling_radius,
-        skip_unstable=True,
-        **tyre_kw,
-    )
-    ok = np.asarray(d["speeds_kmh"], dtype=float)
-    rows = np.full((len(ok), n_modes), np.nan)
-    w = min(n_modes, d["frequencies_hz"].shape[1]) if len(ok) else 0
-    rows[:, :w] = d["frequencies_hz"][:, :w]
-    return ok, rows, list(d["notes"])
-
-
 # ----------------------------------------------------------------------------- logging
 def _recording(path, spawn: bool, recording, app_id: str, blueprint):
     import rerun as rr
@@ -555,15 +452,18 @@ def log_result(
     decimate: int | None = None,
     max_frames: int | None = 2000,
     tyre=None,
-    road="auto",
+    road_strip: RoadStrip | None = None,
+    campbell: CampbellData | dict | None = None,
+    notes=(),
     nodes=None,
     disp_scale: float = 1.0,
     window_deg: float = 12.0,
-    campbell_speeds_kmh=(0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 120.0),
-    campbell_modes: int = 30,
     app_id: str = "contactsim",
     blueprint: bool = True,
     progress: bool = False,
+    road=None,
+    campbell_speeds_kmh=_UNSET,
+    campbell_modes=_UNSET,
 ) -> LogStats:
     """Log a contact simulation to Rerun: an .rrd file, a spawned viewer, or both.
 
@@ -574,8 +474,9 @@ def log_result(
     result : SimulationResult
         Needs ``t`` (nt,) s, ``node_force`` (nt, nc) N, ``node_disp`` (nt, nc) m,
         ``total_force`` (nt,) N, ``centroid`` (nt, 2) m, ``contact_area`` (nt,) m^2,
-        ``node_xy`` (nc, 2) m, ``node_z`` (nc,) m and ``params`` (dict; ``speed_m_s`` or
-        ``speed_kmh``, ``xi0_m`` and ``road_z`` are read when present).
+        ``node_xy`` (nc, 2) m, ``node_z`` (nc,) m and ``params`` (dict; ``speed_kmh``,
+        ``xi0`` (m) and ``road_z`` (m) are read when present). Read duck-typed: a
+        SimulationResult, a dict or any object with these fields.
     path : str or Path, optional
         Write an .rrd file here (no viewer needed).
     spawn : bool
@@ -591,13 +492,20 @@ def log_result(
     max_frames : int or None
         Cap on the number of 3D frames (default 2000).
     tyre : RollingModel, ModalBasis or RollingTyre, optional
-        Adds ``/tyre/surface`` (pressure from its tributary contact areas) and the Campbell
-        data. Its contact nodes must coincide in (x, y) with ``result.node_xy``.
-    road : contactsim.roads.Road, spec str, callable, "auto" or None
-        Road heights ``h(xi, y)`` in m (``Road.height``, a spec for ``road_from_spec``, or
-        any callable), at road coordinate ``xi = x + V t + xi0`` clipped to the road's
-        ``xi_range``. ``"auto"`` (default) re-creates ``result.params["road_spec"]`` when
-        present; None (or no spec) shows the flat plane ``road_z``.
+        Geometry only: adds ``/tyre/surface`` (pressure from its tributary contact areas).
+        Its contact nodes must coincide in (x, y) with ``result.node_xy``.
+    road_strip : RoadStrip, optional
+        Road heights (m) on a grid of road coordinate ``xi`` (m) x lateral ``y`` (m) over
+        the distance travelled; each frame shows the part under the patch, at
+        ``x = xi - V t - xi0``. None: the flat plane ``road_z``. Computed by
+        ``contactsim.roads.sample_strip`` over :func:`contactsim.viz.strip_layout`, or
+        ``contactsim.study.viewer_inputs(result, road=...)``.
+    campbell : CampbellData or dict, optional
+        Eigenfrequencies (Hz) vs speed (km/h) for the ``/campbell/*`` panel
+        (``contactsim.study.campbell_data`` or ``contactsim.rolling.campbell``'s dict);
+        None: no panel.
+    notes : sequence of str
+        Remarks to show in ``/info`` and return in ``LogStats.notes``.
     nodes : sequence of int or dict, optional
         Contact-node indices (columns of ``node_disp``) for displacement series, or a
         {label: index} dict; default centre, leading, trailing and lateral nodes.
@@ -605,21 +513,23 @@ def log_result(
         Exaggeration of the displacement of ``/tyre/surface`` (1 = true scale).
     window_deg : float
         Half-angle of the tread shown around the contact centre, degrees.
-    campbell_speeds_kmh : sequence of float or None
-        Speeds of the eigenfrequency-vs-speed panel, km/h; None or empty skips it.
-    campbell_modes : int
-        Number of lowest eigenfrequencies in the panel.
     app_id : str
         Rerun application id.
     blueprint : bool
         Send the default blueprint (:func:`contactsim.viz.default_blueprint`).
     progress : bool
         Show a tqdm bar (stderr) over the logging stages.
+    road, campbell_speeds_kmh, campbell_modes
+        Removed: the viewer no longer samples roads or solves eigenproblems. ``road`` and
+        a non-empty ``campbell_speeds_kmh`` raise a TypeError naming ``road_strip=`` and
+        ``campbell=``; ``campbell_speeds_kmh=None`` and ``campbell_modes`` are ignored with
+        a DeprecationWarning.
 
     Returns
     -------
     LogStats
     """
+    _reject_removed(road, campbell_speeds_kmh, campbell_modes)
     import rerun as rr
 
     t0 = time.perf_counter()
@@ -632,19 +542,18 @@ def log_result(
     labels = _node_labels(nodes, nc, a["node_xy"])
     params = a["params"]
     speed = _speed_m_s(params)
-    auto_note = None
-    if isinstance(road, str) and road == "auto":
-        road, auto_note = _auto_road(params, speed)
-    elif isinstance(road, str):
-        from ..roads import road_from_spec
-
-        road = road_from_spec(road)
-    hfun = _road_height_fn(road)
-    if hfun is not None and speed is None:
-        raise ValueError(
-            "a road was given but result.params has no speed ('speed_m_s' or 'speed_kmh'), "
-            "so the road under the patch cannot be placed"
-        )
+    if road_strip is not None:
+        if not isinstance(road_strip, RoadStrip):
+            raise TypeError(
+                f"road_strip must be a contactsim.viz.RoadStrip, got {type(road_strip).__name__}"
+            )
+        if speed is None:
+            raise ValueError(
+                "road_strip was given but result.params has no speed ('speed_kmh', km/h), "
+                "so the road under the patch cannot be placed"
+            )
+    if campbell is not None:
+        campbell = CampbellData.coerce(campbell)
     stats = LogStats(
         path=Path(path) if path is not None else None,
         n_steps=nt,
@@ -653,8 +562,14 @@ def log_result(
         displacement_nodes=labels,
     )
 
-    if auto_note:
-        stats.notes.append(auto_note)
+    stats.notes.extend(str(n) for n in notes)
+    if road_strip is None:
+        rd = params.get("road_spec") or params.get("road")
+        if rd is not None and str(rd) != "flat":
+            stats.notes.append(
+                f"the run's road is {str(rd)[:60]!r} but no road_strip was given: flat strip "
+                "shown (contactsim.study.viewer_inputs(result) computes it)"
+            )
     # tyre geometry first: it decides pressure vs force colouring and the blueprint
     mesh = None
     road_z = params.get("road_z")
@@ -687,15 +602,9 @@ def log_result(
     stats.arrow_scale = 0.3 * extent / fmax
 
     bp = None
-    campbell = None
-    want_campbell = (
-        tyre_model is not None and campbell_speeds_kmh is not None and len(campbell_speeds_kmh)
-    )
-    if want_campbell:
-        tc = time.perf_counter()
-        campbell = campbell_data(tyre, campbell_speeds_kmh, n_modes=campbell_modes)
-        stats.campbell_seconds = time.perf_counter() - tc
-        stats.notes.extend(campbell[2])
+    if campbell is not None:
+        stats.campbell_seconds = float(campbell.seconds)
+        stats.notes.extend(campbell.notes)
     if blueprint:
         from ._blueprint import default_blueprint
 
@@ -767,34 +676,33 @@ def log_result(
     step("patch")
 
     # road strip
-    gx, gy, mx, my = _strip_grid(xy) if nc else (np.zeros(4), np.zeros(4), 2, 2)
-    tri = _grid_triangles(mx, my)
-    if hfun is None:
-        verts = np.column_stack([gx, gy, np.full_like(gx, road_z)]).astype(np.float32)
+    lay = strip_layout(xy)
+    if road_strip is None:
+        gx, gy = np.meshgrid(lay["x"], lay["y"], indexing="ij")
+        tri = _grid_triangles(*gx.shape)
+        verts = np.column_stack([gx.ravel(), gy.ravel(), np.full(gx.size, road_z)])
         rec.log(
             "/road/strip",
             rr.Mesh3D(
-                vertex_positions=verts,
+                vertex_positions=verts.astype(np.float32),
                 triangle_indices=tri,
-                vertex_colors=np.tile(GREY, (len(gx), 1)),
+                vertex_colors=np.tile(GREY, (gx.size, 1)),
                 albedo_factor=[150, 150, 150, 180],
             ),
             static=True,
         )
     else:
-        xi0 = float(params.get("xi0_m", params.get("xi0", 0.0)) or 0.0)
-        xi = gx[None, :] + speed * t[idx][:, None] + xi0
-        yy = np.tile(gy, nf)
-        # the strip reaches past the patch: keep it on the road's data (edges repeat)
-        xi = _clip_range(xi, getattr(road, "xi_range", None))
-        yy = _clip_range(yy, getattr(road, "y_range", None))
-        h = np.asarray(hfun(xi.ravel(), yy), dtype=float).reshape(nf, -1)
-        if not np.all(np.isfinite(h)):
-            raise ValueError("the road returned NaN/Inf heights under the logged strip")
-        verts = np.empty((nf, len(gx), 3), dtype=np.float32)
-        verts[:, :, 0] = gx
-        verts[:, :, 1] = gy
-        verts[:, :, 2] = road_z + h
+        xi0 = float(params.get("xi0", 0.0) or 0.0)
+        cols, note = _strip_columns(road_strip.x, lay["x"], speed * t[idx] + xi0)
+        if note:
+            stats.notes.append(note)
+        nw, ny = cols.shape[1], road_strip.y.size
+        tri = _grid_triangles(nw, ny)
+        h = road_strip.z[cols]  # (nf, nw, ny)
+        verts = np.empty((nf, nw, ny, 3), dtype=np.float32)
+        verts[..., 0] = (road_strip.x[cols] - (speed * t[idx] + xi0)[:, None])[:, :, None]
+        verts[..., 1] = road_strip.y
+        verts[..., 2] = road_z + h
         hr = float(np.ptp(h)) or 1.0
         rcol = colormap(h, float(h.min()), float(h.min()) + hr)
         rec.log("/road/strip", rr.Mesh3D.from_fields(triangle_indices=tri), static=True)
@@ -803,7 +711,7 @@ def log_result(
             indexes=tf,
             columns=rr.Mesh3D.columns(
                 vertex_positions=verts.reshape(-1, 3), vertex_colors=rcol.reshape(-1, 3)
-            ).partition([len(gx)] * nf),
+            ).partition([nw * ny] * nf),
         )
     ents.append("/road/strip")
     step("road")
@@ -830,8 +738,8 @@ def log_result(
         ents.append("/tyre/surface")
     step("tyre")
 
-    if campbell is not None and len(campbell[0]):
-        sp, fr, _ = campbell
+    if campbell is not None and campbell.speeds_kmh.size:
+        sp, fr = campbell.speeds_kmh, campbell.frequencies_hz
         seq = np.rint(sp).astype(np.int64)
         rec.send_columns(
             "/campbell/frequencies",
@@ -841,7 +749,8 @@ def log_result(
         ents.append("/campbell/frequencies")
         from ._plots import campbell_png
 
-        png = campbell_png(sp, fr, title=getattr(tyre_model, "name", "") or "tyre")
+        title = campbell.title or getattr(tyre_model, "name", "") or "tyre"
+        png = campbell_png(sp, fr, title=title)
         rec.log(
             "/campbell/diagram", rr.EncodedImage(contents=png, media_type="image/png"), static=True
         )
@@ -867,14 +776,66 @@ def log_result(
     return stats
 
 
-def _clip_range(v: np.ndarray, rng) -> np.ndarray:
-    """Clip to a (lo, hi) range whose ends may be None or infinite; None range: unchanged."""
-    if rng is None:
-        return v
-    lo, hi = rng
-    lo = -np.inf if lo is None else float(lo)
-    hi = np.inf if hi is None else float(hi)
-    return np.clip(v, lo, hi)
+def _strip_columns(xi: np.ndarray, x_win: np.ndarray, shift: np.ndarray):
+    """Columns of a road strip under the patch window at each frame.
+
+    ``xi`` (nx,) are the strip's road coordinates (m), ``x_win`` the vehicle-frame window
+    (m, ascending), ``shift`` (nf,) the road coordinate of x = 0 at each frame (m). Returns
+    (nf, nw) column indices, the same count nw at every frame (the window length in strip
+    spacings), and a note when a frame's window leaves the strip (its nearest columns are
+    shown then).
+    """
+    dx = float(np.median(np.diff(xi)))
+    nw = int(min(xi.size, max(2, round((x_win[-1] - x_win[0]) / dx) + 1)))
+    start = np.searchsorted(xi, x_win[0] + shift - 1e-9 * max(dx, 1.0))
+    k0 = np.clip(start, 0, xi.size - nw)
+    note = None
+    lo, hi = x_win[0] + shift, x_win[-1] + shift
+    if np.any(lo < xi[0] - 0.5 * dx) or np.any(hi > xi[-1] + 0.5 * dx):
+        note = (
+            f"road_strip covers xi = {xi[0]:.4g} .. {xi[-1]:.4g} m but the frames need "
+            f"{float(lo.min()):.4g} .. {float(hi.max()):.4g} m: its nearest part is shown there"
+        )
+    return k0[:, None] + np.arange(nw)[None, :], note
+
+
+_REMOVED = (
+    "log_result no longer computes {what}: pass {new} (contactsim.study.viewer_inputs("
+    "result, tyre=..., road=..., campbell_speeds_kmh=...) computes it)"
+)
+
+
+def _reject_removed(road, campbell_speeds_kmh, campbell_modes) -> None:
+    """TypeError / DeprecationWarning for the arguments that made the viewer compute."""
+    import warnings
+
+    if road is not None:
+        raise TypeError(
+            _REMOVED.format(
+                what="road heights (road=)", new="road_strip=contactsim.viz.RoadStrip(...)"
+            )
+        )
+    if campbell_speeds_kmh is not _UNSET:
+        if campbell_speeds_kmh is not None and len(campbell_speeds_kmh):
+            raise TypeError(
+                _REMOVED.format(
+                    what="Campbell data (campbell_speeds_kmh=)",
+                    new="campbell=contactsim.study.campbell_data(tyre, speeds_kmh)",
+                )
+            )
+        warnings.warn(
+            "log_result(campbell_speeds_kmh=None) is ignored: the Campbell panel is drawn "
+            "only from campbell= (contactsim.viz.CampbellData)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+    if campbell_modes is not _UNSET:
+        warnings.warn(
+            "log_result(campbell_modes=) is ignored: pass the modes you want in campbell= "
+            "(contactsim.study.campbell_data(tyre, speeds_kmh, n_modes=...))",
+            DeprecationWarning,
+            stacklevel=3,
+        )
 
 
 def _spacing(xy: np.ndarray) -> float:

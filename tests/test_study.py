@@ -1,5 +1,5 @@
-"""The paper-study code: metric definitions on closed forms, verdict logic, the pipeline on
-small analytic rings, and `contactsim report` through a subprocess."""
+"""contactsim.study, the paper-study code: metric definitions on closed forms, verdict
+logic, the pipeline on small analytic rings, and `contactsim report` through a subprocess."""
 
 from __future__ import annotations
 
@@ -13,11 +13,9 @@ import numpy as np
 import pytest
 
 from _viz_fixtures import analytic_ring
-from contactsim.viz._report import (
+from contactsim.study import (
     PAPER_SPIN,
     StudyConfig,
-    _first_peak_time,
-    _mean_period,
     assess,
     contact_metrics,
     eigen_metrics,
@@ -25,7 +23,9 @@ from contactsim.viz._report import (
     run_paper_study,
     select_paper_nodes,
     speed_metrics,
+    truncate_modes,
 )
+from contactsim.study._metrics import _first_peak_time, _mean_period
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
@@ -222,7 +222,6 @@ def test_cli_report_bad_args(tmp_path, bad):
 
 def test_truncate_modes_model_equals_truncated_basis():
     from contactsim.rolling import RollingModel
-    from contactsim.viz._report import truncate_modes
 
     basis = analytic_ring(n_max=10)
     tb, dropped = truncate_modes(basis, 800.0)
@@ -246,7 +245,6 @@ def test_truncate_modes_model_equals_truncated_basis():
 
 def test_paper_nodes_recorded_by_the_builder_win():
     from contactsim.rolling import RollingModel
-    from contactsim.viz._report import truncate_modes
 
     basis = analytic_ring(n_max=10)
     model = RollingModel.from_basis(basis, nodes="contact")
@@ -301,7 +299,7 @@ def test_study_passes_one_model_per_tyre_to_the_contact_runner(tmp_path):
 
 def test_default_runner_loads_only_unloaded_tyres(monkeypatch):
     import contactsim.contact as contact
-    from contactsim.viz._report import _default_runner
+    from contactsim.study._runner import _default_runner
 
     calls = []
     monkeypatch.setattr(contact, "simulate", lambda tyre, road, **kw: calls.append(kw))
@@ -332,9 +330,34 @@ def test_unknown_speed_names_the_configured_spins(tmp_path):
 
 def test_truncated_model_does_not_carry_full_diagnostics():
     from contactsim.rolling import RollingModel
-    from contactsim.viz._report import truncate_modes
 
     model = RollingModel.from_basis(analytic_ring(n_max=6))
     cut, dropped = truncate_modes(model, 200.0)
     assert dropped > 0 and cut.diagnostics["kept_modes"] == cut.omega.size
     assert cut.diagnostics["full_model_diagnostics"] == model.diagnostics
+
+
+def test_old_viz_names_forward_with_a_deprecation_warning():
+    """contactsim.viz.run_paper_study / StudyConfig / campbell_data and the old private
+    module contactsim.viz._report still work, warn, and give the study's objects."""
+    import contactsim.study as study
+    import contactsim.viz as viz
+    from contactsim.rolling import RollingModel
+
+    for name in ("run_paper_study", "StudyConfig"):
+        with pytest.warns(DeprecationWarning, match=f"contactsim.study.{name}"):
+            assert getattr(viz, name) is getattr(study, name)
+    from contactsim.viz import _report as old
+
+    for name in ("assess", "truncate_modes", "PAPER_SPIN", "select_paper_nodes"):
+        with pytest.warns(DeprecationWarning, match="moved to contactsim.study"):
+            assert getattr(old, name) is getattr(study, name)
+    with pytest.raises(AttributeError):
+        old.no_such_name  # noqa: B018
+    model = RollingModel.from_basis(analytic_ring(n_max=3))
+    with pytest.warns(DeprecationWarning, match="campbell_data"):
+        old_fn = viz.campbell_data
+    sp, fr, notes = old_fn(model, (0.0, 50.0), n_modes=4)  # the old tuple
+    new = study.campbell_data(model, (0.0, 50.0), n_modes=4)
+    np.testing.assert_array_equal(fr, new.frequencies_hz)
+    assert list(sp) == [0.0, 50.0] and notes == []
