@@ -83,6 +83,10 @@ EXCEPTIONS: dict[tuple[str, str], str] = {
         "load_tyre_file and tyres.fe3d.load_builtin/model_from_basis/BUILTINS forward to "
         "contactsim._models at call time; remove with those names"
     ),
+    ("contactsim.roads", "contactsim.viz"): (
+        "deprecated forward: contactsim.roads.plot_road (drawing moved to "
+        "contactsim.viz.plot_road in 0.2.0) imports the viewer at call time; remove with it"
+    ),
 }
 
 

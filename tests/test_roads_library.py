@@ -20,12 +20,13 @@ from contactsim.roads import (
     curated_names,
     find_curated,
     package_roads_dir,
-    plot_road,
     read_road,
+    road_figure_data,
     road_from_spec,
     road_mpd,
     road_texture_spectrum,
 )
+from contactsim.viz import plot_road  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 #: the top-level folder: README (tables) and the raw CAPTIF files, no curated data
@@ -140,8 +141,18 @@ def test_map_is_a_tread_wide_2d_field():
 
 @pytest.mark.parametrize("spec", ["sma-0-11-map", "sine:amp=0.5mm,wl=10mm"])
 def test_plot_of_map_and_analytic_road(tmp_path, spec):
-    out = plot_road(road_from_spec(spec), tmp_path / "r.png")
+    data = road_figure_data(road_from_spec(spec))
+    assert data.mpd_error is None and data.spectrum_error is None
+    out = plot_road(data, tmp_path / "r.png")
     assert out.stat().st_size > 10_000
+
+
+def test_old_roads_plot_road_forwards_with_a_warning(tmp_path):
+    import contactsim.roads as roads
+
+    with pytest.warns(DeprecationWarning, match="contactsim.viz.plot_road"):
+        old = roads.plot_road
+    assert old(road_from_spec("sine:amp=0.5mm,wl=10mm"), tmp_path / "o.png").stat().st_size
 
 
 def test_rebuild_reproduces_the_package_copy_and_its_readme_rows(tmp_path):

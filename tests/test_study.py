@@ -338,8 +338,8 @@ def test_truncated_model_does_not_carry_full_diagnostics():
 
 
 def test_old_viz_names_forward_with_a_deprecation_warning():
-    """contactsim.viz.run_paper_study / StudyConfig / campbell_data and the old private
-    module contactsim.viz._report still work, warn, and give the study's objects."""
+    """contactsim.viz.run_paper_study / StudyConfig / campbell_data still work, warn, and
+    give the study's objects."""
     import contactsim.study as study
     import contactsim.viz as viz
     from contactsim.rolling import RollingModel
@@ -347,13 +347,8 @@ def test_old_viz_names_forward_with_a_deprecation_warning():
     for name in ("run_paper_study", "StudyConfig"):
         with pytest.warns(DeprecationWarning, match=f"contactsim.study.{name}"):
             assert getattr(viz, name) is getattr(study, name)
-    from contactsim.viz import _report as old
-
-    for name in ("assess", "truncate_modes", "PAPER_SPIN", "select_paper_nodes"):
-        with pytest.warns(DeprecationWarning, match="moved to contactsim.study"):
-            assert getattr(old, name) is getattr(study, name)
     with pytest.raises(AttributeError):
-        old.no_such_name  # noqa: B018
+        viz.no_such_name  # noqa: B018
     model = RollingModel.from_basis(analytic_ring(n_max=3))
     with pytest.warns(DeprecationWarning, match="campbell_data"):
         old_fn = viz.campbell_data

@@ -156,9 +156,10 @@ def _info(args: argparse.Namespace) -> int:
     alpha = args.spike_alpha if args.spike_alpha and args.spike_alpha > 0 else None
     info = road_summary(road, spike_alpha=alpha, mode=args.mode)
     if args.plot:
-        from ..roads import plot_road
+        from ..roads import road_figure_data
+        from ..viz import plot_road
 
-        plot_road(road, args.plot, spike_alpha=alpha, mode=args.mode)
+        plot_road(road_figure_data(road, spike_alpha=alpha, mode=args.mode), args.plot)
         info["plot"] = str(args.plot)
     if args.json:
         emit_json(info)

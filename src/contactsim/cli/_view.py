@@ -37,11 +37,11 @@ def register(subparsers) -> None:
 def _handler(args) -> int:
     import sys
 
-    from ..viz._viewer import (
-        _run_viewer,
+    from ..viz import (
         check_rrd_file,
         display_available,
         no_display_message,
+        run_viewer,
         viewer_command,
     )
     from ._main import CLIError
@@ -61,7 +61,7 @@ def _handler(args) -> int:
         raise CLIError(no_display_message(paths[0]))
     cmd = viewer_command(paths, web=args.web)
     print("running: " + " ".join(cmd), file=sys.stderr)
-    rc = _run_viewer(cmd)
+    rc = run_viewer(cmd)
     if rc != 0:
         raise CLIError(f"the Rerun viewer exited with code {rc}")
     return 0

@@ -9,14 +9,14 @@ a ``roads/`` folder in the current directory is searched first (:func:`curated_d
 
 Modules import one way, bottom to top: ``_types`` (errors, :class:`RoadLike`); ``_mpd``,
 ``_spectra``, ``_presets``, ``_curated``, ``_writers``; ``_analysis``; ``_road``; ``_readers``,
-``_synthesis``, ``_plot``; ``_spec``, ``_library``.
+``_synthesis``, ``_figure``; ``_spec``, ``_library``.
 """
 
 from ._analysis import road_summary
 from ._curated import curated_dir, curated_names, find_curated, package_roads_dir
+from ._figure import RoadFigureData, road_figure_data
 from ._library import CURATED, build_library
 from ._mpd import MPDResult, bin_resample, mpd, mpd_test_profile, remove_spikes, road_mpd
-from ._plot import plot_road
 from ._presets import TEXTURE_PRESETS, illustrative_levels
 from ._readers import (
     DEFAULT_MAX_GAP,
@@ -94,7 +94,8 @@ __all__ = [
     "road_from_samples",
     "save_road",
     "road_summary",
-    "plot_road",
+    "RoadFigureData",
+    "road_figure_data",
     "mpd",
     "road_mpd",
     "MPDResult",
@@ -130,3 +131,25 @@ __all__ = [
     "build_library",
     "illustrative_levels",
 ]
+
+
+def __getattr__(name: str):
+    # ``plot_road`` drew the figure here until 0.2.0; drawing is the viewer's job now.
+    if name == "plot_road":
+        import warnings
+
+        warnings.warn(
+            "contactsim.roads.plot_road moved: use "
+            "contactsim.viz.plot_road(contactsim.roads.road_figure_data(road), path)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return _plot_road_compat
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _plot_road_compat(road, path, *, spike_alpha=3.0, mode="spot"):
+    import importlib
+
+    viz = importlib.import_module("contactsim.viz")  # deprecated upward forward, lazily
+    return viz.plot_road(road_figure_data(road, spike_alpha=spike_alpha, mode=mode), path)

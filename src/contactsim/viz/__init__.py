@@ -20,7 +20,14 @@ from ._paper import plot_contact_forces, plot_eigen_load, plot_eigen_speed, plot
 from ._plots import campbell_figure, campbell_png, plot_campbell, plot_green
 from ._rerun import LogStats, frame_indices, log_result, pick_nodes
 from ._result_plot import plot_result
-from ._viewer import check_rrd_file, display_available, no_display_message, viewer_command
+from ._road_plot import plot_road
+from ._viewer import (
+    check_rrd_file,
+    display_available,
+    no_display_message,
+    run_viewer,
+    viewer_command,
+)
 
 __all__ = [
     "CampbellData",
@@ -42,6 +49,8 @@ __all__ = [
     "plot_green",
     "plot_green_grid",
     "plot_result",
+    "plot_road",
+    "run_viewer",
     "strip_layout",
     "viewer_command",
 ]

@@ -7,7 +7,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-__all__ = ["display_available", "no_display_message", "viewer_command", "check_rrd_file"]
+__all__ = [
+    "display_available",
+    "no_display_message",
+    "viewer_command",
+    "check_rrd_file",
+    "run_viewer",
+]
 
 
 def display_available(environ: dict[str, str] | None = None) -> bool:
@@ -85,6 +91,6 @@ def viewer_command(paths: list[str | os.PathLike], *, web: bool = False) -> list
     return cmd
 
 
-def _run_viewer(cmd: list[str]) -> int:
+def run_viewer(cmd: list[str]) -> int:
     """Run the viewer in the foreground and return its exit code (Ctrl-C closes it)."""
     return subprocess.call(cmd)
