@@ -197,8 +197,8 @@ def test_static_checkpoint_restores_the_same_tyre(checkpoint, loaded):
 def test_static_checkpoint_rejects_other_parameters(checkpoint, loaded, tmp_path):
     """A checkpoint of another load (same mesh, same node count) or a damaged file is not
     restored."""
-    from contactsim.tyres.fe3d._build import _restore_static
-    from contactsim.tyres.fe3d._cache import static_signature
+    from contactsim.tyres.fe3d._checkpoint import restore_static
+    from contactsim.tyres.fe3d._keys import static_signature
 
     sm = section_mesh(meridian_refinement=COARSE["meridian_refinement"])
     with np.load(checkpoint) as z:
@@ -207,13 +207,13 @@ def test_static_checkpoint_rejects_other_parameters(checkpoint, loaded, tmp_path
     assert stored["load_N"] == 2750.0 and stored["meridian_refinement"] == [6, 3]
     other = static_signature(dict(stored, load_N=3000.0))
     assert other != sig
-    assert _restore_static(checkpoint, sm, TyreMaterials(), 2e5, other) is None
+    assert restore_static(checkpoint, sm, TyreMaterials(), 2e5, other) is None
     partial = tmp_path / "partial.npz"
     np.savez(partial, n_points=np.int64(1))
-    assert _restore_static(partial, sm, TyreMaterials(), 2e5, sig) is None
+    assert restore_static(partial, sm, TyreMaterials(), 2e5, sig) is None
     broken = tmp_path / "broken.npz"
     broken.write_bytes(b"PK\x03\x04 not a zip archive")
-    assert _restore_static(broken, sm, TyreMaterials(), 2e5, sig) is None
+    assert restore_static(broken, sm, TyreMaterials(), 2e5, sig) is None
 
 
 def test_cache_key_normalises_numbers():

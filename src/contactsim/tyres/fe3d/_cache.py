@@ -1,4 +1,6 @@
-"""On-disk cache of built tyres, keyed by a hash of all parameters and the package version.
+"""On-disk cache of built tyres, keyed by a hash of all parameters and the package version
+(the keys themselves are made in :mod:`._keys`; ``cache_key`` and ``static_signature`` are
+re-exported here).
 
 Location: ``$CONTACTSIM_CACHE_DIR`` if set, else ``~/.cache/contactsim``. Each entry is a
 basis file ``<key>.h5`` and its measurements ``<key>.json``; the JSON is written last, so an
@@ -9,11 +11,13 @@ or another mode count on the same tyre does not repeat the static solve.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 from pathlib import Path
 from typing import Any
+
+from ._build import build_fe3d
+from ._keys import STATIC_EXCLUDED, cache_key, static_signature
 
 __all__ = [
     "basis_extras",
@@ -34,51 +38,11 @@ def cache_dir() -> Path:
     return path
 
 
-def _canonical(params: dict[str, Any]) -> dict[str, Any]:
-    out = {}
-    for k, v in sorted(params.items()):
-        if isinstance(v, tuple):
-            v = list(v)
-        if hasattr(v, "as_dict"):
-            v = v.as_dict()
-        if isinstance(v, int | float) and not isinstance(v, bool):
-            v = float(v)  # 4 and 4.0 are the same parameter (and NaN/Inf do not crash)
-        out[k] = v
-    return out
-
-
-def static_signature(params: dict[str, Any]) -> str:
-    """Canonical JSON of the static-solve parameters (``params`` without the mode count and
-    cut-off): what a static checkpoint is keyed by and must match on restore."""
-    static = {k: v for k, v in params.items() if k not in ("n_modes", "max_frequency_hz")}
-    return json.dumps(_canonical(static), sort_keys=True, default=str)
-
-
-def cache_key(builder: str, params: dict[str, Any]) -> str:
-    """Hex digest of the builder name, its parameters and the package/FElupe versions."""
-    from ... import __version__
-
-    try:
-        import felupe
-
-        fe = felupe.__version__
-    except ImportError:  # pragma: no cover
-        fe = "none"
-    blob = json.dumps(
-        {"builder": builder, "params": _canonical(params), "contactsim": __version__, "felupe": fe},
-        sort_keys=True,
-        default=str,
-    )
-    return hashlib.sha256(blob.encode()).hexdigest()[:24]
-
-
 def full_params(params: dict[str, Any]) -> dict[str, Any]:
     """``params`` completed with :func:`build_fe3d`'s defaults (so the key does not depend
     on which arguments were spelled out); ``progress``, ``return_info`` and ``checkpoint``
     are dropped."""
     import inspect
-
-    from ._build import build_fe3d
 
     sig = inspect.signature(build_fe3d)
     bound = sig.bind(**params)
@@ -133,8 +97,6 @@ def cached_build_fe3d(rebuild: bool = False, progress: bool = True, **params):
     (ModalBasis, dict)
         The basis and its measurements; ``info["cache"]`` says whether it was a hit.
     """
-    from ._build import build_fe3d
-
     params = full_params(params)
     key = cache_key("fe3d", params)
     if not rebuild:
@@ -142,7 +104,7 @@ def cached_build_fe3d(rebuild: bool = False, progress: bool = True, **params):
         if hit is not None:
             return hit
     d = cache_dir()
-    static = {k: v for k, v in params.items() if k not in ("n_modes", "max_frequency_hz")}
+    static = {k: v for k, v in params.items() if k not in STATIC_EXCLUDED}
     ckpt = d / f"{cache_key('fe3d-static', static)}.static.npz"
     basis, info = build_fe3d(**params, progress=progress, return_info=True, checkpoint=ckpt)
     h5 = d / f"{key}.h5"

@@ -22,6 +22,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ...basis import node_angles
+from ._extras import require_felupe
 
 __all__ = [
     "TyreSection",
@@ -31,6 +32,7 @@ __all__ = [
     "section_mesh",
     "revolve_angles",
     "revolve_section",
+    "contact_candidates",
 ]
 
 #: Region labels of the cells (index = label).
@@ -360,8 +362,7 @@ def revolve_section(sm: SectionMesh, angles_deg: np.ndarray) -> TyreMesh:
     axis to (y, r cos phi, r sin phi); the vehicle frame is reached by the proper rotation
     x = -r sin phi, y = y, z = -r cos phi, so that theta = atan2(-x, -z) = phi.
     """
-    import felupe as fem
-
+    fem = require_felupe()
     angles_deg = np.asarray(angles_deg, dtype=float)
     if angles_deg[0] != 0.0 or angles_deg[-1] != 360.0 or np.any(np.diff(angles_deg) <= 0):
         raise ValueError("angles_deg must ascend strictly from 0 to 360 deg")
@@ -396,6 +397,31 @@ def revolve_section(sm: SectionMesh, angles_deg: np.ndarray) -> TyreMesh:
         cell_section=cell_section,
         section=sm,
     )
+
+
+def contact_candidates(tm: TyreMesh, half_angle_deg: float) -> np.ndarray:
+    """Outer tread-surface nodes inside the fine (potential contact) zone.
+
+    Parameters
+    ----------
+    tm : TyreMesh
+        The revolved mesh.
+    half_angle_deg : float
+        Half-angle of the zone around the bottom (theta = 0), deg.
+
+    Returns
+    -------
+    (m,) ndarray of int
+        Node ids, ascending: the basis' ``contact_nodes``.
+    """
+    sm = tm.section
+    tread_cells = np.flatnonzero(sm.region == REGIONS.index("tread"))
+    tread_pts = np.unique(sm.cells[tread_cells])
+    outer_tread = tread_pts[sm.point_t[tread_pts] == 3]
+    theta = np.degrees(node_angles(tm.points))
+    in_zone = np.abs(theta) <= half_angle_deg + 1e-6
+    nodes = np.flatnonzero(np.isin(tm.section_point, outer_tread) & in_zone)
+    return nodes
 
 
 def _flip_hex(cells: np.ndarray) -> np.ndarray:

@@ -21,6 +21,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from ._extras import require_felupe
+
 __all__ = ["RubberLayer", "TyreMaterials", "FibreNeoHooke"]
 
 
@@ -108,7 +110,7 @@ class FibreNeoHooke:
         directions=None,
         compression_ratio: float = 1.0,
     ):
-        import felupe as fem
+        fem = require_felupe()
 
         self.mu = float(mu)
         self.fibre_modulus = float(fibre_modulus)

@@ -1,0 +1,6 @@
+"""The package version, in a leaf module that every subpackage may import (cache keys,
+provenance) without importing the top-level package."""
+
+__all__ = ["__version__"]
+
+__version__ = "0.1.0"
