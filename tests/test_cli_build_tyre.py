@@ -103,3 +103,27 @@ def test_build_tyre_ring_json(tmp_path):
 
     basis = ModalBasis.load(out)
     np.testing.assert_allclose(basis.static_force[:, 2].sum(), 2750.0, rtol=1e-6)
+
+
+def test_build_tyre_fe3d_without_felupe_is_one_line(tmp_path):
+    """No FElupe (the [fe] extra): one error line naming the extra, exit code 2, no
+    traceback, with or without the cache."""
+    script = (
+        "import sys; sys.modules['felupe'] = None; from contactsim.cli import main; "
+        "sys.exit(main(['build-tyre', 'fe3d', '--quiet', *sys.argv[1:]]))"
+    )
+    env = dict(os.environ, PYTHONPATH=SRC, CONTACTSIM_CACHE_DIR=str(tmp_path), MPLBACKEND="Agg")
+    for extra in ([], ["--no-cache"]):
+        p = subprocess.run(
+            [sys.executable, "-c", script, *extra],
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=120,
+        )
+        assert p.returncode == 2, (extra, p.stderr)
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and "Traceback" not in p.stderr, p.stderr
+        assert lines[0].startswith("contactsim build-tyre: error: building an FE tyre needs")
+        assert "pip install 'contactsim[fe]'" in lines[0]
+        assert p.stdout == ""

@@ -108,7 +108,7 @@ def summary_from_basis(basis, seconds: float, n_dof: int | None = None) -> dict:
     """The ``--json`` keys computed from a basis (used when the builder reports none)."""
     import numpy as np
 
-    from ..tyres.fe3d._analysis import patch_size
+    from ..tyres.fe3d import patch_size
 
     sf = basis.static_force
     length, width = patch_size(basis)
@@ -143,15 +143,17 @@ def fe3d_params(args) -> dict:
 
 
 def _build_fe3d(args):
-    from ..tyres.fe3d import build_fe3d
-    from ..tyres.fe3d._cache import cached_build_fe3d
+    from ..tyres.fe3d import MissingExtraError, build_fe3d, cached_build_fe3d
 
     params = fe3d_params(args)
-    if args.no_cache:
-        basis, info = build_fe3d(**params, progress=not args.quiet, return_info=True)
-        info["cache"] = {"hit": False, "key": None, "path": None}
-    else:
-        basis, info = cached_build_fe3d(rebuild=args.rebuild, progress=not args.quiet, **params)
+    try:
+        if args.no_cache:
+            basis, info = build_fe3d(**params, progress=not args.quiet, return_info=True)
+            info["cache"] = {"hit": False, "key": None, "path": None}
+        else:
+            basis, info = cached_build_fe3d(rebuild=args.rebuild, progress=not args.quiet, **params)
+    except MissingExtraError as exc:  # no FElupe: one line naming the [fe] extra
+        raise CLIError(str(exc)) from None
     return basis, info
 
 
