@@ -19,7 +19,9 @@ class FE3DConvergenceError(RuntimeError):
     """Newton's method failed in the static FE solve; the message names the step and a fix."""
 
 
-def newton(model: TyreModel, stage: str, tol: float = 1e-8, maxiter: int = 30, prescribe=None):
+def newton(
+    model: TyreModel, stage: str, tol: float = 1e-8, maxiter: int = 30, prescribe=None
+) -> tuple[list[np.ndarray], int]:
     """Newton's method on the free DOFs; the prescribed values are already in the field.
 
     Convergence: ``||r_free|| <= tol * (||f_pressure|| + 1 N)``. A backtracking step
@@ -78,9 +80,17 @@ def newton(model: TyreModel, stage: str, tol: float = 1e-8, maxiter: int = 30, p
     )
 
 
-def ramp(model: TyreModel, apply, total: float, steps: int, label: str, progress, max_cuts=4):
+def ramp(
+    model: TyreModel, apply, total: float, steps: int, label: str, progress, max_cuts: int = 4
+) -> int:
     """Apply ``apply(fraction)`` from 0 to 1 in ``steps`` increments with Newton, halving a
-    failed increment up to ``max_cuts`` times (cutback)."""
+    failed increment up to ``max_cuts`` times (cutback).
+
+    ``total`` (in the load's unit, e.g. Pa) and ``label`` only name the step in messages.
+    Returns the number of converged increments (more than ``steps`` after a cutback).
+    Raises :class:`FE3DConvergenceError` after ``max_cuts`` failed halvings, with the
+    load restored to the last converged fraction.
+    """
     done = 0.0
     inc = 1.0 / steps
     cuts = 0

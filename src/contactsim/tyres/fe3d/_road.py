@@ -13,6 +13,8 @@ __all__ = ["RigidRoadPlane"]
 
 
 class _Assemble:
+    """felupe's ``item.assemble`` interface: residual and tangent callables, no multiplier."""
+
     def __init__(self, vector, matrix):
         self.vector = vector
         self.matrix = matrix
