@@ -307,11 +307,18 @@ def test_tyre_options_rejected_for_a_contact_system():
 
 
 def test_static_compliance_computed_once_per_run(monkeypatch):
-    from contactsim.contact import _simulate as S
+    from contactsim.contact import _run, _static
 
     calls = []
-    real = S.static_compliance
-    monkeypatch.setattr(S, "static_compliance", lambda system: calls.append(1) or real(system))
+    real = _static.static_compliance
+
+    def counted(system):
+        calls.append(1)
+        return real(system)
+
+    # every module that can compute it during a run: the set-up and the static solve
+    monkeypatch.setattr(_run, "static_compliance", counted)
+    monkeypatch.setattr(_static, "static_compliance", counted)
     system = synthetic_system(nx=9, ny=1, n_modes=6, spin=10.0)
     simulate(system, Flat(), duration=3e-4, dt=1e-4, deflection=1e-3)
     assert len(calls) == 1, f"static compliance computed {len(calls)} times"

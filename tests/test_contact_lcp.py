@@ -5,7 +5,20 @@ import pytest
 
 from contactsim.contact import LCPError, solve_lcp
 from contactsim.contact import _kernels as K
+from contactsim.contact._kernel_args import LCP_MODE, LCPArgs, LCPState, new_counters
 from contactsim.contact._reference import lcp_brute_force, lcp_ref
+
+
+def _state(f):
+    n = f.size
+    return LCPState(
+        f=f,
+        w=np.empty(n),
+        act=f > 0,
+        cidx=np.zeros(n, np.int64),
+        cinv=np.zeros((n, n)),
+        counters=new_counters(),
+    )
 
 
 def _pmatrix(rng, n, skew=0.5, dominant=False):
@@ -60,25 +73,11 @@ def test_lcp_kernel_equals_numpy_twin(contact_kernels, method):
         q = rng.normal(size=n)
         f_init = np.maximum(rng.normal(size=n), 0) if trial % 2 else np.zeros(n)
         outs = []
+        args = LCPArgs(C=C, cdiag=np.diag(C).copy(), method=method, tol=1e-13, max_iter=500)
         for fn in (K._lcp, lcp_ref):
-            f = f_init.copy()
-            w = np.empty(n)
-            act = f > 0
-            res = fn(
-                method,
-                C,
-                np.diag(C).copy(),
-                q,
-                f,
-                w,
-                act,
-                np.zeros(n, np.int64),
-                np.array([-1, 0, 0, 0, 0]),
-                np.zeros((n, n)),
-                1e-13,
-                500,
-            )
-            outs.append((f, w, act, res))
+            ls = _state(f_init.copy())
+            res = fn(args, q, ls)
+            outs.append((ls.f, ls.w, ls.act, res))
         (f1, w1, a1, r1), (f2, w2, a2, r2) = outs
         np.testing.assert_allclose(f1, f2, rtol=1e-12, atol=1e-14, err_msg="kernel vs twin f")
         np.testing.assert_allclose(w1, w2, rtol=1e-12, atol=1e-13, err_msg="kernel vs twin w")
@@ -123,17 +122,15 @@ def test_auto_switches_between_pivoting_and_pgs(contact_kernels):
     qs += [base] * (K.AUTO_REFRESH_STEPS + K.AUTO_STABLE_STEPS)
     states = []
     warm = solve_lcp(C, qs[0], method="bpp").f  # the time loop starts from a static solution
+    args = LCPArgs(C=C, cdiag=d, method=K.AUTO, tol=1e-13, max_iter=5000)
     for fn in (K._lcp, lcp_ref):
-        f = warm.copy()
-        act = f > 0
-        cidx, cn, cinv = np.zeros(n, np.int64), np.array([-1, 0, 0, 0, 0]), np.zeros((n, n))
+        ls = _state(warm.copy())
         modes, forces = [], []
         for q in qs:
-            w = np.empty(n)
-            it, res = fn(K.AUTO, C, d, q, f, w, act, cidx, cn, cinv, 1e-13, 5000)
+            it, res = fn(args, q, ls)
             assert it > 0
-            modes.append(int(cn[3]))
-            forces.append(f.copy())
+            modes.append(int(ls.counters[LCP_MODE]))
+            forces.append(ls.f.copy())
         states.append((modes, np.array(forces)))
     (m1, f1), (m2, f2) = states
     assert m1 == m2, "kernel and twin switch at the same steps"

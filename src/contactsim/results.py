@@ -7,20 +7,23 @@ relative to the basis' static configuration (+z up); ``total_force`` (nt,) N;
 ``contact_area`` (nt,) m^2; ``residual`` (nt,) m, LCP natural residual; ``iterations``
 (nt,) LCP iterations (negative: the cap was hit); node data ``node_xy`` (nc, 2) m,
 ``node_z`` (nc,) m, ``node_area`` (nc,) m^2, ``node_ids`` (nc,), ``f0`` (nc,) N (static
-force of a loaded basis), ``static_disp`` (nc,) m; the run's parameters as attributes.
+force of a loaded basis), ``static_disp`` (nc,) m; the run's parameters as attributes of
+the file (the ``params`` dict, keys of the first file version) and, typed, as attributes of
+the group ``run_params`` (:class:`RunParams`, NaN for an unset float).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["SimulationResult", "third_octave_bands"]
+__all__ = ["RunParams", "SimulationResult", "third_octave_bands"]
 
 _ARRAYS = (
     "t",
@@ -38,6 +41,184 @@ _ARRAYS = (
     "f0",
     "static_disp",
 )
+
+
+#: version of the ``run_params`` group's layout, stored as its ``version`` attribute
+RUN_PARAMS_VERSION = 1
+
+
+@dataclass(frozen=True)
+class RunParams:
+    """Parameters of one contact simulation, as prepared (``contactsim.contact.prepare_run``).
+
+    Units are in the field names; an unset optional float is None (NaN in the file).
+    """
+
+    #: name of the tyre model
+    tyre: str
+    #: where the tyre model came from (file, builder and its options)
+    tyre_provenance: str
+    #: name of the road
+    road: str
+    #: travel speed, km/h
+    speed_kmh: float
+    #: travel speed, m/s
+    speed_m_s: float
+    #: angular speed of the wheel, rad/s
+    spin_rad_s: float
+    #: time step, s
+    dt_s: float
+    #: simulated time ``n_steps * dt_s``, s
+    duration_s: float
+    #: time steps after the static start (the run's plan; an interrupted run has fewer)
+    n_steps: int
+    #: contact engine: "recursive", "direct" or "table"
+    engine: str
+    #: convolution length of direct/table, steps (0 for recursive: no history)
+    history_steps: int
+    #: tread compliance model: "winkler", "halfspace", "layer" or "none"
+    tread: str
+    #: tread rubber Young's modulus, Pa
+    tread_modulus_Pa: float
+    #: tread rubber thickness, m
+    tread_thickness_m: float
+    #: Winkler modulus of the tread, N/m^3
+    k_winkler_N_m3: float
+    #: Poisson's ratio of the half-space / layer tread, dimensionless
+    nu: float
+    #: True when a residual static flexibility of truncated modes was added
+    residual_flexibility: bool
+    #: press-in depth of an unloaded basis beyond first touch, m (None: not given)
+    deflection_m: float | None
+    #: static load of an unloaded basis, N (None: not given)
+    load_N: float | None
+    #: height of the road plane the static contact sits on, m (+z up)
+    road_z_m: float
+    #: road coordinate under the vehicle-frame origin at t = 0, m
+    xi0_m: float
+    #: LCP solver used: "auto", "bpp" or "pgs"
+    lcp: str
+    #: LCP relative tolerance, dimensionless
+    lcp_tol: float
+    #: LCP iteration cap (pivoting iterations or Gauss-Seidel sweeps)
+    lcp_max_iter: int
+    #: poles of the tyre model (one of each conjugate pair)
+    n_modes: int
+    #: contact nodes
+    n_contact: int
+    #: True when the basis carries its own static contact force
+    loaded_basis: bool
+    #: True when ``speed * dt`` was allowed to exceed the contact grid spacing
+    allow_coarse_dt: bool
+    #: True when the steady convective response of the static deformation was added
+    steady_convective: bool
+    #: tyre spec string the run was given ("" when it was given an object)
+    tyre_spec: str = ""
+    #: road spec string the run was given ("" when it was given an object)
+    road_spec: str = ""
+
+    def to_attrs(self) -> dict[str, str | int | float | bool]:
+        """JSON- and HDF5-safe dict of the fields (None floats as NaN)."""
+        out = {}
+        for k, v in asdict(self).items():
+            out[k] = float("nan") if v is None else v
+        return out
+
+    @classmethod
+    def from_attrs(cls, attrs) -> RunParams:
+        """Inverse of :meth:`to_attrs` (also accepts NumPy scalars and bytes as h5py
+        returns them); unknown keys are ignored, missing required ones raise ValueError."""
+        kw = {}
+        missing = []
+        for fld in fields(cls):
+            if fld.name not in attrs:
+                if fld.default is not MISSING:
+                    continue
+                missing.append(fld.name)
+                continue
+            kw[fld.name] = _coerce(fld.type, attrs[fld.name], fld.name)
+        if missing:
+            raise ValueError(f"run parameters lack {missing}")
+        return cls(**kw)
+
+    def legacy_params(self) -> dict[str, Any]:
+        """The ``params`` dict of the first file version (keys read by tests, viewer, CLI);
+        unset floats as NaN, as that version wrote them."""
+        d = asdict(self)
+        out = {old: d[new] for old, new in _LEGACY_KEYS}
+        for k in ("deflection", "load"):
+            if out[k] is None:
+                out[k] = float("nan")
+        return out
+
+    @classmethod
+    def from_legacy(cls, params: dict) -> RunParams | None:
+        """RunParams from a ``params`` dict of the first file version, None when it lacks
+        keys (a result not written by ``simulate``)."""
+        if not all(old in params for old, _ in _LEGACY_KEYS):
+            return None
+        attrs = {new: params[old] for old, new in _LEGACY_KEYS}
+        attrs["n_steps"] = int(round(float(params["duration"]) / float(params["dt"])))
+        for k in ("tyre_spec", "road_spec"):
+            if k in params:
+                attrs[k] = params[k]
+        return cls.from_attrs(attrs)
+
+
+#: (key of the first file version's ``params``, RunParams field)
+_LEGACY_KEYS = (
+    ("speed_kmh", "speed_kmh"),
+    ("speed", "speed_m_s"),
+    ("spin", "spin_rad_s"),
+    ("dt", "dt_s"),
+    ("duration", "duration_s"),
+    ("engine", "engine"),
+    ("history", "history_steps"),
+    ("tyre", "tyre"),
+    ("tyre_provenance", "tyre_provenance"),
+    ("road", "road"),
+    ("tread", "tread"),
+    ("tread_modulus", "tread_modulus_Pa"),
+    ("tread_thickness", "tread_thickness_m"),
+    ("k_winkler", "k_winkler_N_m3"),
+    ("nu", "nu"),
+    ("residual_flexibility", "residual_flexibility"),
+    ("deflection", "deflection_m"),
+    ("load", "load_N"),
+    ("road_z", "road_z_m"),
+    ("xi0", "xi0_m"),
+    ("lcp", "lcp"),
+    ("lcp_tol", "lcp_tol"),
+    ("lcp_max_iter", "lcp_max_iter"),
+    ("n_modes", "n_modes"),
+    ("n_contact", "n_contact"),
+    ("loaded_basis", "loaded_basis"),
+    ("allow_coarse_dt", "allow_coarse_dt"),
+    ("steady_convective", "steady_convective"),
+)
+
+
+def _coerce(kind: str, v, name: str):
+    if isinstance(v, bytes):
+        v = v.decode()
+    if isinstance(v, np.generic):
+        v = v.item()
+    if kind == "str":
+        return str(v)
+    if kind == "bool":
+        if not isinstance(v, bool | int):
+            raise ValueError(f"run parameter {name} must be a bool, got {v!r}")
+        return bool(v)
+    if kind == "int":
+        if isinstance(v, float) and not v.is_integer():
+            raise ValueError(f"run parameter {name} must be an integer, got {v!r}")
+        return int(v)
+    if kind == "float":
+        return float(v)
+    if kind == "float | None":
+        v = None if v is None else float(v)
+        return None if v is None or math.isnan(v) else v
+    raise TypeError(f"no conversion for field type {kind!r}")  # pragma: no cover
 
 
 def third_octave_bands(f_min: float, f_max: float) -> np.ndarray:
@@ -69,6 +250,8 @@ class SimulationResult:
     f0: np.ndarray
     static_disp: np.ndarray
     params: dict[str, Any] = field(default_factory=dict)
+    #: the typed parameters of the run (None for a result not made by ``simulate``)
+    run_params: RunParams | None = None
 
     @classmethod
     def from_arrays(
@@ -86,6 +269,7 @@ class SimulationResult:
         f0=None,
         static_disp=None,
         params=None,
+        run_params=None,
     ):
         """Build a result, deriving total force (N), contact area (m^2) and centroid (m)."""
         F = np.asarray(node_force, dtype=float)
@@ -112,6 +296,7 @@ class SimulationResult:
             f0=np.zeros(nc) if f0 is None else np.asarray(f0, dtype=float),
             static_disp=np.zeros(nc) if static_disp is None else np.asarray(static_disp, float),
             params=dict(params or {}),
+            run_params=run_params,
         )
 
     # ------------------------------------------------------------------ summaries
@@ -212,7 +397,8 @@ class SimulationResult:
 
     # ------------------------------------------------------------------ I/O
     def save(self, path: str | os.PathLike) -> Path:
-        """Write the result to HDF5 (datasets of the module docstring, params as attributes)."""
+        """Write the result to HDF5 (datasets of the module docstring, ``params`` as the
+        file's attributes, ``run_params`` as the attributes of the group ``run_params``)."""
         import h5py
 
         path = Path(path)
@@ -225,11 +411,17 @@ class SimulationResult:
                 f.attrs[k] = (
                     v if isinstance(v, str | int | float | bool | np.generic) else (json.dumps(v))
                 )
+            if self.run_params is not None:
+                g = f.create_group("run_params")
+                g.attrs["version"] = RUN_PARAMS_VERSION
+                for k, v in self.run_params.to_attrs().items():
+                    g.attrs[k] = v
         return path
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> SimulationResult:
-        """Read a result written by :meth:`save`."""
+        """Read a result written by :meth:`save` (by this or an earlier version: without a
+        ``run_params`` group, :class:`RunParams` is rebuilt from the file's ``params``)."""
         import h5py
 
         path = Path(path)
@@ -252,7 +444,11 @@ class SimulationResult:
                 if isinstance(v, np.generic):
                     v = v.item()
                 params[k] = v
-        return cls(**arrays, params=params)
+            if "run_params" in f:
+                run_params = RunParams.from_attrs(dict(f["run_params"].attrs))
+            else:
+                run_params = RunParams.from_legacy(params)
+        return cls(**arrays, params=params, run_params=run_params)
 
     # ------------------------------------------------------------------ views
     def plot(self, path: str | os.PathLike | None = None):

@@ -8,22 +8,22 @@ road at t = 0, then per step a predictor, the non-penetration LCP with
 recursion of the modal states, the default), ``direct`` (Eq. 26 evaluated on demand and
 convolved with the force history) and ``table`` (precomputed Green's function table); with
 the full history the three agree to round-off. SI units throughout (m, s, N).
+
+``simulate`` is ``prepare_run(tyre, road, ...).execute()``: :func:`prepare_run` does all
+the set-up and returns a :class:`Run` (its :class:`RunParams`, step count and memory
+estimate are known before the work); :meth:`Run.execute` runs the time loop.
 """
 
+from ..results import RunParams
 from ._convective import steady_convective_displacement
 from ._foh import check_poles, foh_coefficients, impulse_table, lag_weights
 from ._grid import ContactGrid, road_heights
 from ._lcp import LCPError, LCPResult, solve_lcp
-from ._simulate import (
-    ENGINES,
-    ContactSolveError,
-    ContactSystem,
-    contact_system,
-    simulate,
-    static_compliance,
-    static_contact,
-)
+from ._run import ENGINES, ContactSolveError, Run, prepare_run
+from ._simulate import simulate
+from ._static import static_compliance, static_contact
 from ._synthetic import synthetic_system
+from ._system import ContactSystem, contact_system
 from ._tread import (
     halfspace_compliance,
     layer_compliance,
@@ -39,6 +39,8 @@ __all__ = [
     "ContactSystem",
     "LCPError",
     "LCPResult",
+    "Run",
+    "RunParams",
     "check_poles",
     "contact_system",
     "foh_coefficients",
@@ -46,6 +48,7 @@ __all__ = [
     "impulse_table",
     "lag_weights",
     "layer_compliance",
+    "prepare_run",
     "rectangle_displacement",
     "road_heights",
     "simulate",

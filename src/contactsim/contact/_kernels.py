@@ -1,24 +1,28 @@
 """Numba kernels of the contact loop: LCP solvers and the three engines.
 
-Private: they take arrays and scalars only, write into preallocated outputs and never
-validate. The public wrappers (:mod:`._lcp`, :mod:`._simulate`) check inputs and build the
-results; :mod:`._reference` holds a slow NumPy twin of every kernel.
+Private: they take arrays and scalars grouped in the NamedTuples of :mod:`._kernel_args`,
+write into preallocated outputs and never validate. The public wrappers (:mod:`._lcp`,
+:mod:`._run`) check inputs, build the groups and the results; :mod:`._reference` holds a
+slow NumPy twin of every kernel with the same arguments.
 
 Shared conventions of the engine kernels (CONVENTIONS section 5), for output rows
 ``n0 <= n < n1`` (row 0 is the static start and is not computed here):
 
 - ``ubar``: displacement (m, +z up) at step n from everything but the unknown force of step
   n; then ``u_n = ubar + C_s df_n``, evaluated as ``gap - b + h - C_tread df`` when the tread
-  compliance is diagonal (``ct_diag``, ``ctd`` its diagonal).
+  compliance is diagonal (``Gap.ct_diag``, ``Gap.ctd`` its diagonal).
 - ``gap = b + ubar - h_n + C (f - f0)`` with ``b = z_static - road_z``, ``C = C_s + C_tread``;
   the LCP is ``gap = q + C f >= 0, f >= 0, f gap = 0`` with ``q = b + ubar - h_n - C f0``.
-- ``method``: 0 principal pivoting (block, Judice-Pires safeguard), 1 projected Gauss-Seidel,
-  2 auto (pivoting with rank-one updates of a cached inverse while the contact set changes
-  by a few nodes, Gauss-Seidel while it changes a lot).
-- LCP state ``cn = [cache size, rank-one updates, stable steps, mode (0 bpp, 1 pgs), steps
-  since the last fresh inverse]``.
-- Return value: 0 when all rows were computed, else the row at which the LCP failed.
-  ``progress[0]`` holds the last completed row at every moment.
+- ``LCPArgs.method``: 0 principal pivoting (block, Judice-Pires safeguard), 1 projected
+  Gauss-Seidel, 2 auto (pivoting with rank-one updates of a cached inverse while the contact
+  set changes by a few nodes, Gauss-Seidel while it changes a lot).
+- ``LCPState.counters``: cache size, rank-one updates, stable steps, mode (0 bpp, 1 pgs),
+  steps since the last fresh inverse, at the slots named in :mod:`._kernel_args`.
+- Engine kernels: ``kernel(n0, n1, heights, state, gap, lcp, ls, out)`` with ``heights``
+  (n1 - n0, nc) road heights under the nodes (m), ``state`` the engine's NamedTuple,
+  ``gap`` a :class:`Gap`, ``lcp`` an :class:`LCPArgs`, ``ls`` an :class:`LCPState` and
+  ``out`` the :class:`Outputs`. Return value: 0 when all rows were computed, else the row
+  at which the LCP failed. ``out.progress[0]`` holds the last completed row at every moment.
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ import numpy as np
 from numba import njit
 
 from .._config import NJIT_FLAGS
+from ._kernel_args import CACHE_SIZE, CACHE_UPDATES, LCP_MODE, SINCE_REFRESH, STABLE_STEPS
 
 BPP = 0
 PGS = 1
@@ -56,8 +61,9 @@ def _natural_residual(cdiag, f, w):
 
 
 @njit(**NJIT_FLAGS)
-def _cache_full(C, act, cidx, cn, cinv):
-    """Cache the inverse of the principal submatrix of the active set ``act``."""
+def _cache_full(C, ls):
+    """Cache the inverse of the principal submatrix of the active set ``ls.act``."""
+    act, cidx, cn, cinv = ls.act, ls.cidx, ls.counters, ls.cinv
     n = act.size
     na = 0
     for i in range(n):
@@ -70,15 +76,16 @@ def _cache_full(C, act, cidx, cn, cinv):
             for c in range(na):
                 sub[a, c] = C[cidx[a], cidx[c]]
         cinv[:na, :na] = np.linalg.inv(sub)
-    cn[0] = na
-    cn[1] = 0
-    cn[4] = 0
+    cn[CACHE_SIZE] = na
+    cn[CACHE_UPDATES] = 0
+    cn[SINCE_REFRESH] = 0
 
 
 @njit(**NJIT_FLAGS)
-def _cache_remove(cidx, cn, cinv, p):
+def _cache_remove(ls, p):
     """Drop cache position p: swap it last, then the Schur-complement downdate, O(k^2)."""
-    k = cn[0]
+    cidx, cn, cinv = ls.cidx, ls.counters, ls.cinv
+    k = cn[CACHE_SIZE]
     last = k - 1
     if p != last:
         for a in range(k):
@@ -97,14 +104,15 @@ def _cache_remove(cidx, cn, cinv, p):
         fa = cinv[a, last] / piv
         for c in range(last):
             cinv[a, c] -= fa * cinv[last, c]
-    cn[0] = last
-    cn[1] += 1
+    cn[CACHE_SIZE] = last
+    cn[CACHE_UPDATES] += 1
 
 
 @njit(**NJIT_FLAGS)
-def _cache_add(C, cidx, cn, cinv, j):
+def _cache_add(C, ls, j):
     """Append index j: bordered inverse, O(k^2). Returns False if the pivot is unsafe."""
-    k = cn[0]
+    cidx, cn, cinv = ls.cidx, ls.counters, ls.cinv
+    k = cn[CACHE_SIZE]
     x = np.zeros(k)
     y = np.zeros(k)
     for a in range(k):
@@ -131,8 +139,8 @@ def _cache_add(C, cidx, cn, cinv, j):
         cinv[k, c] = -y[c] / schur
     cinv[k, k] = 1.0 / schur
     cidx[k] = j
-    cn[0] = k + 1
-    cn[1] += 1
+    cn[CACHE_SIZE] = k + 1
+    cn[CACHE_UPDATES] += 1
     return True
 
 
@@ -141,15 +149,16 @@ MAX_UPDATES = 64
 
 
 @njit(**NJIT_FLAGS)
-def _cache_sync(C, act, cidx, cn, cinv, pos, auto):
-    """Make the cache hold the inverse for ``act``: rank-one updates when few indices
+def _cache_sync(C, ls, pos, auto):
+    """Make the cache hold the inverse for ``ls.act``: rank-one updates when few indices
     changed, a fresh inverse otherwise. With ``auto``, refuse (return False, cache
     untouched) when more than AUTO_MAX_CHANGES indices changed or a fresh inverse is due
     less than AUTO_REFRESH_STEPS steps after the last one."""
+    act, cidx, cn = ls.act, ls.cidx, ls.counters
     n = act.size
-    k = cn[0]
+    k = cn[CACHE_SIZE]
     if k < 0:
-        _cache_full(C, act, cidx, cn, cinv)
+        _cache_full(C, ls)
         return True
     for i in range(n):
         pos[i] = -1
@@ -174,34 +183,37 @@ def _cache_sync(C, act, cidx, cn, cinv, pos, auto):
         limit = na // 8
         if limit < 4:
             limit = 4
-    if nchg > limit or cn[1] + nchg > MAX_UPDATES:
-        if auto and (nchg > limit or cn[4] < AUTO_REFRESH_STEPS):
+    if nchg > limit or cn[CACHE_UPDATES] + nchg > MAX_UPDATES:
+        if auto and (nchg > limit or cn[SINCE_REFRESH] < AUTO_REFRESH_STEPS):
             return False
-        _cache_full(C, act, cidx, cn, cinv)
+        _cache_full(C, ls)
         return True
     # removals (scan the cache from the end so positions stay valid)
-    a = cn[0] - 1
+    a = cn[CACHE_SIZE] - 1
     while a >= 0:
         if not act[cidx[a]]:
-            _cache_remove(cidx, cn, cinv, a)
+            _cache_remove(ls, a)
         a -= 1
     for i in range(n):
         if act[i] and pos[i] < 0:
-            if not _cache_add(C, cidx, cn, cinv, i):
-                _cache_full(C, act, cidx, cn, cinv)
+            if not _cache_add(C, ls, i):
+                _cache_full(C, ls)
                 return True
     return True
 
 
 @njit(**NJIT_FLAGS)
-def _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, auto=False):
+def _lcp_bpp(lcp, q, ls, auto=False):
     """Block principal pivoting with Murty's single-pivot safeguard (finite for P-matrices).
 
-    ``act`` (bool, in/out) is the warm-start active set; ``cidx``/``cn``/``cinv`` cache the
-    inverse of the last principal submatrix (``cn = [size, updates]``, size -1: empty),
-    kept current by rank-one updates. Returns ``(iterations, residual)``; iterations < 0
-    when the cap was reached, 0 when ``auto`` refused a costly cache refresh (gave up).
+    ``ls.act`` (in/out) is the warm-start active set; ``ls.cidx``/``ls.cinv`` cache the
+    inverse of the last principal submatrix (``counters[CACHE_SIZE]`` -1: empty), kept
+    current by rank-one updates. Writes ``ls.f`` and ``ls.w``. Returns ``(iterations,
+    residual)``; iterations < 0 when the cap was reached, 0 when ``auto`` refused a costly
+    cache refresh (gave up).
     """
+    C, cdiag, tol, max_iter = lcp.C, lcp.cdiag, lcp.tol, lcp.max_iter
+    f, w, act, cidx, cn, cinv = ls.f, ls.w, ls.act, ls.cidx, ls.counters, ls.cinv
     n = q.size
     scale = 0.0
     for i in range(n):
@@ -215,9 +227,9 @@ def _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, auto=False):
     best = n + 1
     tries = 3
     for it in range(1, max_iter + 1):
-        if not _cache_sync(C, act, cidx, cn, cinv, pos, auto):
+        if not _cache_sync(C, ls, pos, auto):
             return 0, 0.0
-        na = cn[0]
+        na = cn[CACHE_SIZE]
         for i in range(n):
             f[i] = 0.0
         for c in range(na):
@@ -265,11 +277,14 @@ def _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, auto=False):
 
 
 @njit(**NJIT_FLAGS)
-def _lcp_pgs(C, cdiag, q, f, w, tol, max_iter):
-    """Projected Gauss-Seidel from the warm start ``f`` (converges for diagonally dominant C).
+def _lcp_pgs(lcp, q, ls):
+    """Projected Gauss-Seidel from the warm start ``ls.f`` (converges for diagonally
+    dominant C); writes ``ls.f`` and ``ls.w`` (not the active set).
 
     Stops when no force changes by more than ``tol * max|q|`` in gap units (m).
     """
+    C, cdiag, tol, max_iter = lcp.C, lcp.cdiag, lcp.tol, lcp.max_iter
+    f, w = ls.f, ls.w
     n = q.size
     scale = 0.0
     for i in range(n):
@@ -308,31 +323,34 @@ def _lcp_pgs(C, cdiag, q, f, w, tol, max_iter):
 
 
 @njit(**NJIT_FLAGS)
-def _lcp(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def _lcp(lcp, q, ls):
+    """One LCP ``w = q + C f`` with the solver ``lcp.method``, warm-started from and
+    writing into ``ls``. Returns ``(iterations, residual)`` (iterations < 0: cap reached)."""
+    f, act, cn = ls.f, ls.act, ls.counters
     n = f.size
-    if method == PGS:
-        it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
+    if lcp.method == PGS:
+        it, res = _lcp_pgs(lcp, q, ls)
         for i in range(n):
             act[i] = f[i] > 0.0
         return it, res
-    if method == BPP:
-        return _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, False)
+    if lcp.method == BPP:
+        return _lcp_bpp(lcp, q, ls, False)
     # AUTO
-    cn[4] += 1
-    if cn[3] == 0:
+    cn[SINCE_REFRESH] += 1
+    if cn[LCP_MODE] == 0:
         fsave = f.copy()
-        it, res = _lcp_bpp(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, True)
+        it, res = _lcp_bpp(lcp, q, ls, True)
         if it != 0:
             return it, res
         for i in range(n):
             f[i] = fsave[i]
-        cn[3] = 1
-        cn[2] = 0
-        it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
+        cn[LCP_MODE] = 1
+        cn[STABLE_STEPS] = 0
+        it, res = _lcp_pgs(lcp, q, ls)
         for i in range(n):
             act[i] = f[i] > 0.0
         return it, res
-    it, res = _lcp_pgs(C, cdiag, q, f, w, tol, max_iter)
+    it, res = _lcp_pgs(lcp, q, ls)
     same = True
     for i in range(n):
         a = f[i] > 0.0
@@ -340,52 +358,29 @@ def _lcp(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
             same = False
         act[i] = a
     if same:
-        cn[2] += 1
+        cn[STABLE_STEPS] += 1
     else:
-        cn[2] = 0
-    if it > 0 and cn[2] >= AUTO_STABLE_STEPS and cn[4] >= AUTO_REFRESH_STEPS:
-        _cache_full(C, act, cidx, cn, cinv)
-        cn[3] = 0
+        cn[STABLE_STEPS] = 0
+    if it > 0 and cn[STABLE_STEPS] >= AUTO_STABLE_STEPS and cn[SINCE_REFRESH] >= AUTO_REFRESH_STEPS:
+        _cache_full(lcp.C, ls)
+        cn[LCP_MODE] = 0
     return it, res
 
 
 @njit(**NJIT_FLAGS)
-def _step_tail(
-    n,
-    ubar,
-    hrow,
-    b,
-    Cf0,
-    C,
-    cdiag,
-    Cs,
-    ctd,
-    ct_diag,
-    f0,
-    f,
-    w,
-    q,
-    df,
-    act,
-    cidx,
-    cn,
-    cinv,
-    method,
-    tol,
-    max_iter,
-    F,
-    U,
-    RES,
-    IT,
-):
-    """LCP of row n from ``ubar``; stores f, u, residual and iterations. Returns ok flag."""
+def _step_tail(n, ubar, hrow, q, df, gap, lcp, ls, out):
+    """LCP of row n from ``ubar`` (scratch ``q``, ``df`` (nc,)); stores f, u, residual and
+    iterations in row n of ``out`` and leaves ``df = f - f0``. Returns the ok flag."""
+    b, Cf0, f0, Cs, ctd = gap.b, gap.Cf0, gap.f0, gap.Cs, gap.ctd
+    f, w = ls.f, ls.w
+    F, U = out.F, out.U
     nc = f.size
     for i in range(nc):
         q[i] = b[i] + ubar[i] - hrow[i] - Cf0[i]
-    it, res = _lcp(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
+    it, res = _lcp(lcp, q, ls)
     for i in range(nc):
         df[i] = f[i] - f0[i]
-    if ct_diag:
+    if gap.ct_diag:
         # u = ubar + C_s df = gap - b + h - C_tread df (w is the gap): saves an nc^2 pass
         for i in range(nc):
             U[n, i] = w[i] - b[i] + hrow[i] - ctd[i] * df[i]
@@ -397,55 +392,21 @@ def _step_tail(
                 acc += Cs[i, j] * df[j]
             U[n, i] = acc
             F[n, i] = f[i]
-    RES[n] = res
-    IT[n] = it
+    out.RES[n] = res
+    out.IT[n] = it
     return it > 0
 
 
 @njit(**NJIT_FLAGS)
-def _run_recursive(
-    n0,
-    n1,
-    heights,
-    E,
-    c0,
-    c1,
-    Lr,
-    Li,
-    Rr,
-    Ri,
-    zr,
-    zi,
-    rdr,
-    rdi,
-    b,
-    Cf0,
-    C,
-    cdiag,
-    Cs,
-    ctd,
-    ct_diag,
-    f0,
-    f,
-    act,
-    cidx,
-    cn,
-    cinv,
-    method,
-    tol,
-    max_iter,
-    F,
-    U,
-    RES,
-    IT,
-    progress,
-):
-    """Exact FOH recursion; state ``z = zr + i zi`` and ``R df_{n-1} = rdr + i rdi`` in/out."""
-    nc = f.size
+def _run_recursive(n0, n1, heights, st, gap, lcp, ls, out):
+    """Exact FOH recursion (``st`` a RecursiveState); ``z = zr + i zi`` and
+    ``R df_{n-1} = rdr + i rdi`` in/out."""
+    E, c0, c1, Lr, Li, Rr, Ri = st.E, st.c0, st.c1, st.Lr, st.Li, st.Rr, st.Ri
+    zr, zi, rdr, rdi = st.zr, st.zi, st.rdr, st.rdi
+    nc = ls.f.size
     m = E.size
     ubar = np.empty(nc)
     q = np.empty(nc)
-    w = np.empty(nc)
     df = np.empty(nc)
     for n in range(n0, n1):
         # predictor: z <- exp(s dt) z + c0 R df_{n-1}
@@ -463,35 +424,7 @@ def _run_recursive(
             for r in range(m):
                 acc += Lr[i, r] * zr[r] - Li[i, r] * zi[r]
             ubar[i] = 2.0 * acc
-        ok = _step_tail(
-            n,
-            ubar,
-            heights[n - n0],
-            b,
-            Cf0,
-            C,
-            cdiag,
-            Cs,
-            ctd,
-            ct_diag,
-            f0,
-            f,
-            w,
-            q,
-            df,
-            act,
-            cidx,
-            cn,
-            cinv,
-            method,
-            tol,
-            max_iter,
-            F,
-            U,
-            RES,
-            IT,
-        )
-        if not ok:
+        if not _step_tail(n, ubar, heights[n - n0], q, df, gap, lcp, ls, out):
             return n
         # corrector: z += c1 R df_n
         for r in range(m):
@@ -506,48 +439,19 @@ def _run_recursive(
             ai = c1[r].imag
             zr[r] += ar * accr - ai * acci
             zi[r] += ar * acci + ai * accr
-        progress[0] = n
+        out.progress[0] = n
     return 0
 
 
 @njit(**NJIT_FLAGS)
-def _run_table(
-    n0,
-    n1,
-    heights,
-    H,
-    hist,
-    ubase,
-    dfs,
-    b,
-    Cf0,
-    C,
-    cdiag,
-    Cs,
-    ctd,
-    ct_diag,
-    f0,
-    f,
-    act,
-    cidx,
-    cn,
-    cinv,
-    method,
-    tol,
-    max_iter,
-    F,
-    U,
-    RES,
-    IT,
-    progress,
-):
-    """Convolution with the stored table ``H`` (K+1, nc, nc); ``hist`` (K, nc) ring buffer
-    of ``df_j - df_s`` at slot ``j % K``."""
-    nc = f.size
+def _run_table(n0, n1, heights, st, gap, lcp, ls, out):
+    """Convolution with the stored table ``st.H`` (K+1, nc, nc) (``st`` a TableState);
+    ``st.hist`` (K, nc) ring buffer of ``df_j - df_s`` at slot ``j % K``."""
+    H, hist, ubase, dfs = st.H, st.hist, st.ubase, st.dfs
+    nc = ls.f.size
     K = hist.shape[0]
     ubar = np.empty(nc)
     q = np.empty(nc)
-    w = np.empty(nc)
     df = np.empty(nc)
     for n in range(n0, n1):
         for i in range(nc):
@@ -560,89 +464,27 @@ def _run_table(
                 for j in range(nc):
                     acc += H[k, i, j] * x[j]
                 ubar[i] += acc
-        ok = _step_tail(
-            n,
-            ubar,
-            heights[n - n0],
-            b,
-            Cf0,
-            C,
-            cdiag,
-            Cs,
-            ctd,
-            ct_diag,
-            f0,
-            f,
-            w,
-            q,
-            df,
-            act,
-            cidx,
-            cn,
-            cinv,
-            method,
-            tol,
-            max_iter,
-            F,
-            U,
-            RES,
-            IT,
-        )
-        if not ok:
+        if not _step_tail(n, ubar, heights[n - n0], q, df, gap, lcp, ls, out):
             return n
         slot = n % K
         for j in range(nc):
             hist[slot, j] = df[j] - dfs[j]
-        progress[0] = n
+        out.progress[0] = n
     return 0
 
 
 @njit(**NJIT_FLAGS)
-def _run_direct(
-    n0,
-    n1,
-    heights,
-    poles,
-    bw,
-    dt,
-    Lr,
-    Li,
-    Rr,
-    Ri,
-    hist,
-    ubase,
-    dfs,
-    b,
-    Cf0,
-    C,
-    cdiag,
-    Cs,
-    ctd,
-    ct_diag,
-    f0,
-    f,
-    act,
-    cidx,
-    cn,
-    cinv,
-    method,
-    tol,
-    max_iter,
-    F,
-    U,
-    RES,
-    IT,
-    progress,
-):
-    """Convolution with Eq. (26) evaluated on demand: ``H_k x = 2 Re(L diag(w_k) (R x))``,
-    ``w_k = exp(s (k-1) dt) bw`` (``bw = c0 + c1 exp(s dt)``); only the force history is
-    stored."""
-    nc = f.size
+def _run_direct(n0, n1, heights, st, gap, lcp, ls, out):
+    """Convolution with Eq. (26) evaluated on demand (``st`` a DirectState):
+    ``H_k x = 2 Re(L diag(w_k) (R x))``, ``w_k = exp(s (k-1) dt) bw`` (``bw = c0 + c1
+    exp(s dt)``); only the force history is stored."""
+    poles, bw, dt, Lr, Li, Rr, Ri = st.poles, st.bw, st.dt, st.Lr, st.Li, st.Rr, st.Ri
+    hist, ubase, dfs = st.hist, st.ubase, st.dfs
+    nc = ls.f.size
     m = poles.size
     K = hist.shape[0]
     ubar = np.empty(nc)
     q = np.empty(nc)
-    w = np.empty(nc)
     df = np.empty(nc)
     yr = np.empty(m)
     yi = np.empty(m)
@@ -667,38 +509,10 @@ def _run_direct(
             for r in range(m):
                 acc += Lr[i, r] * yr[r] - Li[i, r] * yi[r]
             ubar[i] = ubase[i] + 2.0 * acc
-        ok = _step_tail(
-            n,
-            ubar,
-            heights[n - n0],
-            b,
-            Cf0,
-            C,
-            cdiag,
-            Cs,
-            ctd,
-            ct_diag,
-            f0,
-            f,
-            w,
-            q,
-            df,
-            act,
-            cidx,
-            cn,
-            cinv,
-            method,
-            tol,
-            max_iter,
-            F,
-            U,
-            RES,
-            IT,
-        )
-        if not ok:
+        if not _step_tail(n, ubar, heights[n - n0], q, df, gap, lcp, ls, out):
             return n
         slot = n % K
         for j in range(nc):
             hist[slot, j] = df[j] - dfs[j]
-        progress[0] = n
+        out.progress[0] = n
     return 0

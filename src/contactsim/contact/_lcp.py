@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _kernels as K
+from ._kernel_args import LCPArgs, LCPState, new_counters
 
 __all__ = ["solve_lcp", "LCPResult", "LCPError", "is_diagonally_dominant", "lcp_method_code"]
 
@@ -139,29 +140,26 @@ def solve_lcp(
     if f.shape != (n,):
         raise ValueError(f"f_init must have shape ({n},), got {f.shape}")
     f = np.maximum(f, 0.0)
-    w = np.empty(n)
-    act = f > 0
-    cidx = np.zeros(n, np.int64)
-    cn = np.array([-1, 0, 0, 0, 0], np.int64)
-    cinv = np.zeros((n, n))
-    it, res = K._lcp(
-        code,
-        C,
-        np.ascontiguousarray(np.diag(C)),
-        q,
-        f,
-        w,
-        act,
-        cidx,
-        cn,
-        cinv,
-        float(tol),
-        int(max_iter),
+    ls = LCPState(
+        f=f,
+        w=np.empty(n),
+        act=f > 0,
+        cidx=np.zeros(n, np.int64),
+        cinv=np.zeros((n, n)),
+        counters=new_counters(),
     )
+    args = LCPArgs(
+        C=C,
+        cdiag=np.ascontiguousarray(np.diag(C)),
+        method=code,
+        tol=float(tol),
+        max_iter=int(max_iter),
+    )
+    it, res = K._lcp(args, q, ls)
     if it < 0 and raise_on_failure:
         raise LCPError(
             f"LCP ({name}, n = {n}) did not converge in {max_iter} iterations: residual "
             f"{res:.3e} > tol {tol:g} x max|q| = {tol * max(np.max(np.abs(q)), 1e-300):.3e}; "
             "raise the iteration cap, loosen the tolerance, or use method='bpp'"
         )
-    return LCPResult(f=f, w=w, iterations=int(it), residual=float(res), method=name)
+    return LCPResult(f=f, w=ls.w, iterations=int(it), residual=float(res), method=name)

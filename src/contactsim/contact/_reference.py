@@ -1,5 +1,6 @@
-"""Slow NumPy twins of the kernels in :mod:`._kernels` (same arguments, same in/out
-semantics), written for clarity, used by the tests as oracles of the compiled code.
+"""Slow NumPy twins of the kernels in :mod:`._kernels` (same arguments, the NamedTuples of
+:mod:`._kernel_args`, same in/out semantics), written for clarity, used by the tests as
+oracles of the compiled code.
 
 The LCP twin of block principal pivoting solves each principal subsystem afresh with
 ``numpy.linalg.solve`` (no cached inverse); the engine twins use whole-array NumPy
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._kernel_args import CACHE_SIZE, CACHE_UPDATES, LCP_MODE, SINCE_REFRESH, STABLE_STEPS
 from ._kernels import (
     AUTO_MAX_CHANGES,
     AUTO_REFRESH_STEPS,
@@ -34,46 +36,49 @@ def _residual(C, f, w):
     return float(np.max(np.abs(np.minimum(f * np.diag(C), w)))) if f.size else 0.0
 
 
-def _full_ref(act, cidx, cn):
-    idx = np.flatnonzero(act)
-    cidx[: idx.size] = idx
-    cn[0], cn[1], cn[4] = idx.size, 0, 0
+def _full_ref(ls):
+    idx = np.flatnonzero(ls.act)
+    ls.cidx[: idx.size] = idx
+    cn = ls.counters
+    cn[CACHE_SIZE], cn[CACHE_UPDATES], cn[SINCE_REFRESH] = idx.size, 0, 0
 
 
-def _sync_ref(act, cidx, cn, auto):
+def _sync_ref(ls, auto):
     """The cache bookkeeping of ``_cache_sync`` (which set is "cached", when a fresh
     inverse is due, when AUTO gives up), without any inverse."""
-    if cn[0] < 0:
-        _full_ref(act, cidx, cn)
+    act, cidx, cn = ls.act, ls.cidx, ls.counters
+    if cn[CACHE_SIZE] < 0:
+        _full_ref(ls)
         return True
     cached = np.zeros(act.size, dtype=bool)
-    cached[cidx[: cn[0]]] = True
+    cached[cidx[: cn[CACHE_SIZE]]] = True
     nchg = int(np.sum(act != cached))
     if nchg == 0:
         return True
     limit = AUTO_MAX_CHANGES if auto else max(4, int(act.sum()) // 8)
-    if nchg > limit or cn[1] + nchg > MAX_UPDATES:
-        if auto and (nchg > limit or cn[4] < AUTO_REFRESH_STEPS):
+    if nchg > limit or cn[CACHE_UPDATES] + nchg > MAX_UPDATES:
+        if auto and (nchg > limit or cn[SINCE_REFRESH] < AUTO_REFRESH_STEPS):
             return False
-        _full_ref(act, cidx, cn)
+        _full_ref(ls)
         return True
     idx = np.flatnonzero(act)
     cidx[: idx.size] = idx
-    cn[0] = idx.size
-    cn[1] += nchg
+    cn[CACHE_SIZE] = idx.size
+    cn[CACHE_UPDATES] += nchg
     return True
 
 
-def lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, auto=False):
-    """Twin of ``_lcp_bpp``: fresh solves, no inverse (``cinv`` is ignored; ``cidx``/``cn``
-    carry the same bookkeeping as the kernel's cache)."""
+def lcp_bpp_ref(lcp, q, ls, auto=False):
+    """Twin of ``_lcp_bpp``: fresh solves, no inverse (``ls.cinv`` is ignored; ``ls.cidx``
+    and the counters carry the same bookkeeping as the kernel's cache)."""
+    C, f, w, act = lcp.C, ls.f, ls.w, ls.act
     n = q.size
     scale = np.max(np.abs(q)) if n else 0.0
-    eps = tol * (scale if scale > 0 else 1.0)
+    eps = lcp.tol * (scale if scale > 0 else 1.0)
     d = np.diag(C)
     best, tries = n + 1, 3
-    for it in range(1, max_iter + 1):
-        if not _sync_ref(act, cidx, cn, auto):
+    for it in range(1, lcp.max_iter + 1):
+        if not _sync_ref(ls, auto):
             return 0, 0.0
         A = np.flatnonzero(act)
         f[:] = 0.0
@@ -94,16 +99,17 @@ def lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, auto=Fals
         else:
             last = int(np.flatnonzero(viol)[-1])
             act[last] = not act[last]
-    return -max_iter, _residual(C, f, w)
+    return -lcp.max_iter, _residual(C, f, w)
 
 
-def lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter):
+def lcp_pgs_ref(lcp, q, ls):
     """Twin of ``_lcp_pgs``."""
+    C, f = lcp.C, ls.f
     n = q.size
     scale = np.max(np.abs(q)) if n else 0.0
-    eps = tol * (scale if scale > 0 else 1.0)
+    eps = lcp.tol * (scale if scale > 0 else 1.0)
     it, dmax = 0, 0.0
-    while it < max_iter:
+    while it < lcp.max_iter:
         it += 1
         dmax = 0.0
         for i in range(n):
@@ -113,37 +119,38 @@ def lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter):
             f[i] = fn
         if dmax <= eps:
             break
-    w[:] = q + C @ f
-    res = _residual(C, f, w)
+    ls.w[:] = q + C @ f
+    res = _residual(C, f, ls.w)
     return (-it, res) if dmax > eps else (it, res)
 
 
-def lcp_ref(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter):
+def lcp_ref(lcp, q, ls):
     """Twin of ``_lcp`` (including the AUTO switching between pivoting and PGS)."""
-    if method == PGS:
-        it, res = lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter)
+    f, act, cn = ls.f, ls.act, ls.counters
+    if lcp.method == PGS:
+        it, res = lcp_pgs_ref(lcp, q, ls)
         act[:] = f > 0
         return it, res
-    if method == BPP:
-        return lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, False)
-    cn[4] += 1
-    if cn[3] == 0:
+    if lcp.method == BPP:
+        return lcp_bpp_ref(lcp, q, ls, False)
+    cn[SINCE_REFRESH] += 1
+    if cn[LCP_MODE] == 0:
         fsave = f.copy()
-        it, res = lcp_bpp_ref(C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter, True)
+        it, res = lcp_bpp_ref(lcp, q, ls, True)
         if it != 0:
             return it, res
         f[:] = fsave
-        cn[3], cn[2] = 1, 0
-        it, res = lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter)
+        cn[LCP_MODE], cn[STABLE_STEPS] = 1, 0
+        it, res = lcp_pgs_ref(lcp, q, ls)
         act[:] = f > 0
         return it, res
-    it, res = lcp_pgs_ref(C, cdiag, q, f, w, tol, max_iter)
+    it, res = lcp_pgs_ref(lcp, q, ls)
     new = f > 0
-    cn[2] = cn[2] + 1 if np.array_equal(new, act) else 0
+    cn[STABLE_STEPS] = cn[STABLE_STEPS] + 1 if np.array_equal(new, act) else 0
     act[:] = new
-    if it > 0 and cn[2] >= AUTO_STABLE_STEPS and cn[4] >= AUTO_REFRESH_STEPS:
-        _full_ref(act, cidx, cn)
-        cn[3] = 0
+    if it > 0 and cn[STABLE_STEPS] >= AUTO_STABLE_STEPS and cn[SINCE_REFRESH] >= AUTO_REFRESH_STEPS:
+        _full_ref(ls)
+        cn[LCP_MODE] = 0
     return it, res
 
 
@@ -163,255 +170,66 @@ def lcp_brute_force(C, q):
     raise RuntimeError("no solution found by enumeration (is C a P-matrix?)")
 
 
-def _tail(
-    n,
-    ubar,
-    hrow,
-    b,
-    Cf0,
-    C,
-    cdiag,
-    Cs,
-    f0,
-    f,
-    act,
-    cidx,
-    cn,
-    cinv,
-    method,
-    tol,
-    max_iter,
-    F,
-    U,
-    RES,
-    IT,
-):
+def _tail(n, ubar, hrow, gap, lcp, ls, out):
     """LCP of one row; ``u = ubar + C_s df`` always (the kernel may use the gap identity)."""
-    q = b + ubar - hrow - Cf0
-    w = np.empty_like(q)
-    it, res = lcp_ref(method, C, cdiag, q, f, w, act, cidx, cn, cinv, tol, max_iter)
-    df = f - f0
-    U[n] = ubar + Cs @ df
-    F[n] = f
-    RES[n] = res
-    IT[n] = it
+    q = gap.b + ubar - hrow - gap.Cf0
+    it, res = lcp_ref(lcp, q, ls)
+    df = ls.f - gap.f0
+    out.U[n] = ubar + gap.Cs @ df
+    out.F[n] = ls.f
+    out.RES[n] = res
+    out.IT[n] = it
     return it > 0, df
 
 
-def run_recursive_ref(
-    n0,
-    n1,
-    heights,
-    E,
-    c0,
-    c1,
-    Lr,
-    Li,
-    Rr,
-    Ri,
-    zr,
-    zi,
-    rdr,
-    rdi,
-    b,
-    Cf0,
-    C,
-    cdiag,
-    Cs,
-    ctd,
-    ct_diag,
-    f0,
-    f,
-    act,
-    cidx,
-    cn,
-    cinv,
-    method,
-    tol,
-    max_iter,
-    F,
-    U,
-    RES,
-    IT,
-    progress,
-):
+def run_recursive_ref(n0, n1, heights, st, gap, lcp, ls, out):
     """Twin of ``_run_recursive``."""
-    L = Lr + 1j * Li
-    R = Rr + 1j * Ri
-    z = zr + 1j * zi
-    rdf = rdr + 1j * rdi
+    L = st.Lr + 1j * st.Li
+    R = st.Rr + 1j * st.Ri
+    z = st.zr + 1j * st.zi
+    rdf = st.rdr + 1j * st.rdi
     for n in range(n0, n1):
-        z = E * z + c0 * rdf
+        z = st.E * z + st.c0 * rdf
         ubar = 2.0 * np.real(L @ z)
-        ok, df = _tail(
-            n,
-            ubar,
-            heights[n - n0],
-            b,
-            Cf0,
-            C,
-            cdiag,
-            Cs,
-            f0,
-            f,
-            act,
-            cidx,
-            cn,
-            cinv,
-            method,
-            tol,
-            max_iter,
-            F,
-            U,
-            RES,
-            IT,
-        )
-        zr[:], zi[:] = z.real, z.imag
+        ok, df = _tail(n, ubar, heights[n - n0], gap, lcp, ls, out)
+        st.zr[:], st.zi[:] = z.real, z.imag
         if not ok:
             return n
         rdf = R @ df
-        z = z + c1 * rdf
-        zr[:], zi[:], rdr[:], rdi[:] = z.real, z.imag, rdf.real, rdf.imag
-        progress[0] = n
+        z = z + st.c1 * rdf
+        st.zr[:], st.zi[:], st.rdr[:], st.rdi[:] = z.real, z.imag, rdf.real, rdf.imag
+        out.progress[0] = n
     return 0
 
 
-def run_table_ref(
-    n0,
-    n1,
-    heights,
-    H,
-    hist,
-    ubase,
-    dfs,
-    b,
-    Cf0,
-    C,
-    cdiag,
-    Cs,
-    ctd,
-    ct_diag,
-    f0,
-    f,
-    act,
-    cidx,
-    cn,
-    cinv,
-    method,
-    tol,
-    max_iter,
-    F,
-    U,
-    RES,
-    IT,
-    progress,
-):
+def run_table_ref(n0, n1, heights, st, gap, lcp, ls, out):
     """Twin of ``_run_table``."""
-    K = hist.shape[0]
+    K = st.hist.shape[0]
     for n in range(n0, n1):
         ks = np.arange(1, min(K, n) + 1)
-        ubar = ubase + np.einsum("kij,kj->i", H[ks], hist[(n - ks) % K])
-        ok, df = _tail(
-            n,
-            ubar,
-            heights[n - n0],
-            b,
-            Cf0,
-            C,
-            cdiag,
-            Cs,
-            f0,
-            f,
-            act,
-            cidx,
-            cn,
-            cinv,
-            method,
-            tol,
-            max_iter,
-            F,
-            U,
-            RES,
-            IT,
-        )
+        ubar = st.ubase + np.einsum("kij,kj->i", st.H[ks], st.hist[(n - ks) % K])
+        ok, df = _tail(n, ubar, heights[n - n0], gap, lcp, ls, out)
         if not ok:
             return n
-        hist[n % K] = df - dfs
-        progress[0] = n
+        st.hist[n % K] = df - st.dfs
+        out.progress[0] = n
     return 0
 
 
-def run_direct_ref(
-    n0,
-    n1,
-    heights,
-    poles,
-    bw,
-    dt,
-    Lr,
-    Li,
-    Rr,
-    Ri,
-    hist,
-    ubase,
-    dfs,
-    b,
-    Cf0,
-    C,
-    cdiag,
-    Cs,
-    ctd,
-    ct_diag,
-    f0,
-    f,
-    act,
-    cidx,
-    cn,
-    cinv,
-    method,
-    tol,
-    max_iter,
-    F,
-    U,
-    RES,
-    IT,
-    progress,
-):
+def run_direct_ref(n0, n1, heights, st, gap, lcp, ls, out):
     """Twin of ``_run_direct``: ``H_k`` of Eq. (26) built explicitly for each lag."""
-    K = hist.shape[0]
-    L = Lr + 1j * Li
-    R = Rr + 1j * Ri
+    K = st.hist.shape[0]
+    L = st.Lr + 1j * st.Li
+    R = st.Rr + 1j * st.Ri
     for n in range(n0, n1):
-        ubar = ubase.copy()
+        ubar = st.ubase.copy()
         for k in range(1, min(K, n) + 1):
-            wk = np.exp(poles * ((k - 1) * dt)) * bw
+            wk = np.exp(st.poles * ((k - 1) * st.dt)) * st.bw
             Hk = 2.0 * np.real((L * wk) @ R)
-            ubar += Hk @ hist[(n - k) % K]
-        ok, df = _tail(
-            n,
-            ubar,
-            heights[n - n0],
-            b,
-            Cf0,
-            C,
-            cdiag,
-            Cs,
-            f0,
-            f,
-            act,
-            cidx,
-            cn,
-            cinv,
-            method,
-            tol,
-            max_iter,
-            F,
-            U,
-            RES,
-            IT,
-        )
+            ubar += Hk @ st.hist[(n - k) % K]
+        ok, df = _tail(n, ubar, heights[n - n0], gap, lcp, ls, out)
         if not ok:
             return n
-        hist[n % K] = df - dfs
-        progress[0] = n
+        st.hist[n % K] = df - st.dfs
+        out.progress[0] = n
     return 0

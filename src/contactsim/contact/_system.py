@@ -1,0 +1,188 @@
+"""The contact system of a tyre at one speed: modal factors of the contact nodes' Green's
+functions and their grid (:class:`ContactSystem`, :func:`contact_system`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .._config import KMH
+from ._foh import check_poles
+from ._grid import ContactGrid
+
+__all__ = ["ContactSystem", "contact_system"]
+
+
+@dataclass(eq=False)
+class ContactSystem:
+    """Everything the contact loop needs of a tyre at one speed.
+
+    Parameters
+    ----------
+    poles : (m,) complex array
+        One pole of each conjugate pair (and the real poles), 1/s.
+    L : (nc, m) complex array
+        Left factors (m/N per unit modal coordinate) so that the vertical Green's functions
+        of the contact nodes are ``g(t) = 2 Re(L diag(exp(s t)) R)``, m/(N s).
+    R : (m, nc) complex array
+        Right factors (real poles carry their factor 1/2 here).
+    grid : ContactGrid
+        Contact nodes in the same order as the rows of ``L``.
+    speed : float
+        Travel speed V, m/s.
+    spin : float
+        Angular speed Omega, rad/s.
+    name, provenance : str
+        Labels carried into the result.
+    u_offset : (nc,) array, optional
+        Constant vertical displacement of the contact nodes added to the gap, m (the steady
+        convective response, :mod:`contactsim.contact._convective`).
+    """
+
+    poles: np.ndarray
+    L: np.ndarray
+    R: np.ndarray
+    grid: ContactGrid
+    speed: float = 0.0
+    spin: float = 0.0
+    name: str = ""
+    provenance: str = ""
+    info: dict = field(default_factory=dict)
+    u_offset: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        self.poles = check_poles(self.poles, what=f"tyre {self.name!r}")
+        m = self.poles.size
+        nc = self.grid.nc
+        self.L = np.ascontiguousarray(self.L, dtype=np.complex128)
+        self.R = np.ascontiguousarray(self.R, dtype=np.complex128)
+        if self.L.shape != (nc, m):
+            raise ValueError(f"L must have shape (nc, m) = ({nc}, {m}), got {self.L.shape}")
+        if self.R.shape != (m, nc):
+            raise ValueError(f"R must have shape (m, nc) = ({m}, {nc}), got {self.R.shape}")
+        if not (np.all(np.isfinite(self.L)) and np.all(np.isfinite(self.R))):
+            raise ValueError("modal factors L, R contain NaN/Inf; rebuild the model")
+        self.speed = float(self.speed)
+        self.spin = float(self.spin)
+        if not (math.isfinite(self.speed) and self.speed >= 0):
+            raise ValueError(f"speed must be finite and >= 0 (m/s), got {self.speed}")
+        if self.u_offset is not None:
+            self.u_offset = np.ascontiguousarray(self.u_offset, dtype=float).ravel()
+            if self.u_offset.shape != (nc,) or not np.all(np.isfinite(self.u_offset)):
+                raise ValueError(f"u_offset must be ({nc},) finite m, got {self.u_offset.shape}")
+
+
+def _import_rolling():
+    try:
+        from .. import rolling
+    except ImportError as exc:  # pragma: no cover - only before the core lands
+        raise ImportError(f"contactsim.rolling is needed to simulate this tyre: {exc}") from exc
+    if not hasattr(rolling, "RollingTyre"):
+        raise ImportError(
+            "contactsim.rolling has no RollingTyre yet: pass a ContactSystem, or update "
+            "contactsim (the core M-ALE module)"
+        )
+    return rolling
+
+
+def contact_system(
+    tyre, speed_kmh: float | None = None, *, steady_convective: bool = False, **tyre_kw
+) -> ContactSystem:
+    """The :class:`ContactSystem` of ``tyre`` at ``speed_kmh`` (km/h).
+
+    ``tyre`` is a ``ContactSystem``, a ``RollingTyre`` (its speed is used), a
+    ``RollingModel`` or ``ModalBasis`` (``speed_kmh`` required), or a tyre spec string
+    resolved by ``contactsim.tyres.resolve`` ("builtin:ring", a file path, ...).
+    ``tyre_kw`` go to ``RollingTyre.from_speed`` (alpha 1/s, beta s, damping_form, ...).
+    ``steady_convective=True`` adds the steady convective response of the static
+    deformation (beyond the paper, :mod:`contactsim.contact._convective`); it needs the
+    ModalBasis (a basis or a spec that resolves to one).
+    """
+    if steady_convective:
+        return _convective_system(tyre, speed_kmh, **tyre_kw)
+    if isinstance(tyre, ContactSystem):
+        if tyre_kw:
+            raise ValueError(
+                f"options {sorted(tyre_kw)} apply when a RollingTyre is built; this "
+                "ContactSystem is already built: build it with those options"
+            )
+        if speed_kmh is not None and abs(speed_kmh * KMH - tyre.speed) > 1e-9 * max(
+            1.0, tyre.speed
+        ):
+            raise ValueError(
+                f"speed_kmh = {speed_kmh} does not match the ContactSystem's speed "
+                f"{tyre.speed / KMH:.6g} km/h; build the system at the speed you want"
+            )
+        return tyre
+    if isinstance(tyre, str):
+        try:
+            from ..tyres import resolve
+        except ImportError as exc:
+            raise ImportError(f"tyre specs need contactsim.tyres.resolve: {exc}") from exc
+        tyre = resolve(tyre)
+    if hasattr(tyre, "contact_factors"):
+        if tyre_kw:
+            raise ValueError(
+                f"options {sorted(tyre_kw)} apply when a RollingTyre is built; this tyre "
+                "is already built: set them on the RollingTyre"
+            )
+        if speed_kmh is not None and abs(speed_kmh * KMH - tyre.speed) > 1e-9 * max(
+            1.0, abs(tyre.speed)
+        ):
+            raise ValueError(
+                f"speed_kmh = {speed_kmh} does not match the RollingTyre's speed "
+                f"{tyre.speed / KMH:.6g} km/h; pass speed_kmh=None or a model"
+            )
+        poles, L, R = tyre.contact_factors("z")
+        model = tyre.model
+        grid = ContactGrid.from_model(model)
+        return ContactSystem(
+            poles=poles,
+            L=L,
+            R=R,
+            grid=grid,
+            speed=float(tyre.speed),
+            spin=float(tyre.spin),
+            name=str(getattr(model, "name", "")),
+            provenance=str(getattr(model, "provenance", "")),
+        )
+    rolling = _import_rolling()
+    from ..basis import ModalBasis
+
+    if isinstance(tyre, ModalBasis):
+        tyre = rolling.RollingModel.from_basis(tyre, nodes="contact")
+    if isinstance(tyre, rolling.RollingModel):
+        if speed_kmh is None:
+            raise ValueError("speed_kmh (km/h) is required to roll a model or basis")
+        if not (math.isfinite(speed_kmh) and speed_kmh >= 0):
+            raise ValueError(f"speed_kmh must be finite and >= 0, got {speed_kmh}")
+        return contact_system(rolling.RollingTyre.from_speed(tyre, speed_kmh, **tyre_kw))
+    raise TypeError(
+        f"cannot simulate a {type(tyre).__name__}: pass a RollingTyre, RollingModel, "
+        "ModalBasis, ContactSystem or a tyre spec such as 'builtin:ring'"
+    )
+
+
+def _convective_system(tyre, speed_kmh, **tyre_kw) -> ContactSystem:
+    from ..basis import ModalBasis
+    from ._convective import steady_convective_displacement
+
+    if isinstance(tyre, str):
+        from ..tyres import resolve
+
+        tyre = resolve(tyre)
+    if not isinstance(tyre, ModalBasis):
+        raise ValueError(
+            "steady_convective=True needs the ModalBasis (nodes, nodes_ref, mass, lines), "
+            f"not a {type(tyre).__name__}: pass the basis or its spec"
+        )
+    if speed_kmh is None:
+        raise ValueError("speed_kmh (km/h) is required to roll a basis")
+    rolling = _import_rolling()
+    model = rolling.RollingModel.from_basis(tyre, nodes="contact")
+    rt = rolling.RollingTyre.from_speed(model, speed_kmh, **tyre_kw)
+    system = contact_system(rt)
+    system.u_offset = steady_convective_displacement(tyre, rt, system.grid.node_ids)
+    return system
