@@ -177,7 +177,7 @@ class Run:
         """Bytes of the arrays of the :class:`SimulationResult` of the full run (its
         ``node_force`` is the run's output buffer, counted here and in ``state_nbytes``)."""
         nt, nc = self.t.size, self.grid.nc
-        return 8 * (nt * (2 * nc + 6) + 7 * nc)
+        return 8 * (nt * (2 * nc + 7) + 7 * nc)
 
     @property
     def state_nbytes(self) -> int:
