@@ -3,8 +3,11 @@
 Synthetic systems with tyre-like poles (eigenfrequencies up to 800 Hz, the paper's Rayleigh
 damping alpha = 30 1/s, beta = 1e-4 s, a gyroscopic coupling at 80 km/h-like spin) on a grid
 of (modes, contact nodes); a loaded patch on a small-amplitude texture, Winkler tread, the
-default LCP. The kernels are timed directly on steps whose convolution history is full
-(n > K), so the numbers are per-step costs of the loop, set-up excluded.
+default LCP. Each timing prepares a run with ``contactsim.contact.prepare_run`` (the set-up
+of ``simulate``, on a flat road where the loaded patch sits in its static state) and times
+its kernel on the run's argument groups, fed the texture heights directly, on steps whose
+convolution history is full (n > K): the numbers are per-step costs of the loop, set-up
+excluded.
 
 Measured in one run: recursive/table and recursive/direct at a 200-step history and at the
 history the table needs for g to decay to 1 % of its peak (the table's memory there is
@@ -31,14 +34,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 
-from contactsim.contact import _kernels as K  # noqa: E402
-from contactsim.contact import (  # noqa: E402
-    foh_coefficients,
-    impulse_table,
-    simulate,
-    tread_compliance,
-)
-from contactsim.contact._lcp import lcp_method_code  # noqa: E402
+from contactsim.contact import prepare_run, simulate  # noqa: E402
 from contactsim.contact._synthetic import synthetic_system  # noqa: E402
 
 SPIN = 70.0  # rad/s: ~76 km/h on the 0.3 m synthetic tread
@@ -83,115 +79,73 @@ def texture(system, nsteps, dt, amp=2e-5, seed=1):
     return np.ascontiguousarray(np.interp(xi, x, z))
 
 
+class _Flat:
+    """Flat unbounded road of the set-up (the kernels are fed the texture heights)."""
+
+    xi_range = (-np.inf, np.inf)
+    name = "flat"
+
+    def height(self, xi, y):
+        return np.zeros(np.broadcast(xi, y).shape)
+
+
 class Setup:
-    def __init__(self, system, dt):
-        g = system.grid
-        self.system, self.dt, self.nc, self.m = system, dt, g.nc, system.poles.size
-        self.E, self.c0, self.c1 = foh_coefficients(system.poles, dt)
-        L, R = system.L, system.R
-        self.Lr, self.Li = np.ascontiguousarray(L.real), np.ascontiguousarray(L.imag)
-        self.Rr, self.Ri = np.ascontiguousarray(R.real), np.ascontiguousarray(R.imag)
-        self.Cs = np.ascontiguousarray(2 * np.real((L * self.c1) @ R))
-        Ct = tread_compliance(g)  # Winkler: diagonal
-        self.ctd = np.ascontiguousarray(np.diag(Ct))
-        self.C = np.ascontiguousarray(self.Cs + Ct)
-        self.code, self.lcp = lcp_method_code("auto", self.C)
-        self.b = np.ascontiguousarray(g.z_static - g.road_z)
-        self.f0 = g.f0.copy()
-        self.Cf0 = self.C @ self.f0
+    """Kernel timings of one system on runs made by ``prepare_run``."""
 
-    def common(self, n1):
-        nc = self.nc
-        f = self.f0.copy()
-        return (
-            self.b,
-            self.Cf0,
-            self.C,
-            np.ascontiguousarray(np.diag(self.C)),
-            self.Cs,
-            self.ctd,
-            True,
-            self.f0,
-            f,
-            f > 0,
-            np.zeros(nc, np.int64),
-            np.array([-1, 0, 0, 0, 0]),
-            np.zeros((nc, nc)),
-            self.code,
-            1e-10,
-            100 * nc + 1000,
-            np.zeros((n1, nc)),
-            np.zeros((n1, nc)),
-            np.zeros(n1),
-            np.zeros(n1, np.int64),
-            np.zeros(1, np.int64),
+    def __init__(self, system, dt, lcp="auto"):
+        self.system, self.dt, self.nc, self.m = system, dt, system.grid.nc, system.poles.size
+        self.lcp_request = lcp
+        self.lcp = None  # the method the last prepared run resolved ("auto" -> auto or bpp)
+
+    def prepare(self, engine, n_rows, history=None, lcp=None):
+        """A run of ``n_rows`` output rows (static start included), LCP tol 1e-10 and the
+        iteration cap ``100 nc + 1000`` for every method."""
+        run = prepare_run(
+            self.system,
+            _Flat(),
+            duration=(n_rows - 1) * self.dt,
+            dt=self.dt,
+            engine=engine,
+            history=history,
+            lcp=lcp or self.lcp_request,
+            lcp_tol=1e-10,
+            lcp_max_iter=100 * self.nc + 1000,
         )
+        self.lcp = run.params.lcp
+        return run
 
-    def time_recursive(self, nsteps, heights, repeats=1):
+    def time_recursive(self, nsteps, heights, repeats=1, lcp=None):
         best = None
         for _ in range(repeats):
-            r = self._time_recursive(nsteps, heights)
+            r = self._time_recursive(nsteps, heights, lcp)
             if best is None or r[0] < best[0]:
                 best = r
         return best
 
-    def _time_recursive(self, nsteps, heights):
-        m = self.m
-        st = (
-            self.E,
-            self.c0,
-            self.c1,
-            self.Lr,
-            self.Li,
-            self.Rr,
-            self.Ri,
-            np.zeros(m),
-            np.zeros(m),
-            np.zeros(m),
-            np.zeros(m),
-        )
-        args = self.common(nsteps + 1)
+    def _time_recursive(self, nsteps, heights, lcp=None):
+        run = self.prepare("recursive", nsteps + 1, lcp=lcp)
+        kernel, args = run.kernel, run.kernel_args
         t0 = time.perf_counter()
-        status = K._run_recursive(1, nsteps + 1, heights, *st, *args)
+        status = kernel(1, nsteps + 1, heights, *args)
         el = time.perf_counter() - t0
         assert status == 0, f"LCP failed at step {status}"
-        return el / nsteps, args[-2]
+        return el / nsteps, run.outputs.IT
 
-    def time_table(self, hist_len, nsteps, heights, H=None):
-        if H is None:
-            H = np.ascontiguousarray(
-                impulse_table(self.system.L, self.system.R, self.system.poles, self.dt, hist_len)
-            )
+    def _time_convolution(self, engine, hist_len, nsteps, heights):
         n0 = hist_len + 1
-        st = (H, np.zeros((hist_len, self.nc)), np.zeros(self.nc), np.zeros(self.nc))
-        args = self.common(n0 + nsteps)
+        run = self.prepare(engine, n0 + nsteps, history=hist_len)
+        kernel, args = run.kernel, run.kernel_args
         t0 = time.perf_counter()
-        status = K._run_table(n0, n0 + nsteps, heights, *st, *args)
+        status = kernel(n0, n0 + nsteps, heights, *args)
         el = time.perf_counter() - t0
-        assert status == 0
+        assert status == 0, f"LCP failed at step {status}"
         return el / nsteps
+
+    def time_table(self, hist_len, nsteps, heights):
+        return self._time_convolution("table", hist_len, nsteps, heights)
 
     def time_direct(self, hist_len, nsteps, heights):
-        n0 = hist_len + 1
-        bw = self.c0 + self.c1 * self.E
-        st = (
-            self.system.poles,
-            bw,
-            self.dt,
-            self.Lr,
-            self.Li,
-            self.Rr,
-            self.Ri,
-            np.zeros((hist_len, self.nc)),
-            np.zeros(self.nc),
-            np.zeros(self.nc),
-        )
-        args = self.common(n0 + nsteps)
-        t0 = time.perf_counter()
-        status = K._run_direct(n0, n0 + nsteps, heights, *st, *args)
-        el = time.perf_counter() - t0
-        assert status == 0
-        return el / nsteps
+        return self._time_convolution("direct", hist_len, nsteps, heights)
 
     def time_blas(self, reps=200):
         L = self.system.L
@@ -361,9 +315,8 @@ def main(argv=None):
     lcp_cmp = []
     for amp in (2e-5, 4e-4):
         hh = texture(system, 401, dt, amp=amp)
-        for code, name in ((K.BPP, "bpp"), (K.PGS, "pgs"), (K.AUTO, "auto")):
-            s.code = code
-            tt, it = s.time_recursive(400, hh, repeats=2)
+        for name in ("bpp", "pgs", "auto"):
+            tt, it = s.time_recursive(400, hh, repeats=2, lcp=name)
             lcp_cmp.append(
                 {
                     "texture_amp_m": amp,
