@@ -94,7 +94,7 @@ def contact_system(
 
     ``tyre`` is a ``ContactSystem``, a ``RollingTyre`` (its speed is used), a
     ``RollingModel`` or ``ModalBasis`` (``speed_kmh`` required), or a tyre spec string
-    resolved by ``contactsim.tyres.resolve`` ("builtin:ring", a file path, ...).
+    resolved by ``contactsim.resolve_model`` ("builtin:ring", a file path, ...).
     ``tyre_kw`` go to ``RollingTyre.from_speed`` (alpha 1/s, beta s, damping_form, ...).
     ``steady_convective=True`` adds the steady convective response of the static
     deformation (beyond the paper, :mod:`contactsim.contact._convective`); it needs the
@@ -120,7 +120,7 @@ def contact_system(
         try:
             from .._models import resolve_model as resolve
         except ImportError as exc:
-            raise ImportError(f"tyre specs need contactsim.tyres.resolve: {exc}") from exc
+            raise ImportError(f"tyre specs need contactsim.resolve_model: {exc}") from exc
         tyre = resolve(tyre)
     if hasattr(tyre, "contact_factors"):
         if tyre_kw:
