@@ -60,6 +60,23 @@ def test_prepare_then_execute_is_simulate(engine):
     assert np.max(np.abs(a.node_force - a.node_force[0])) > 1.0, "the texture excites it"
 
 
+@pytest.mark.parametrize("engine", ["recursive", "direct", "table"])
+def test_load_kernel_runs_no_step_and_changes_nothing(engine):
+    """The set-up's kernel load (an empty step range) leaves every state array as it was,
+    so a run that loaded its kernel first gives the same result bit for bit."""
+    system, road = _texture_case()
+    kw = dict(duration=0.005, dt=1e-4, engine=engine)
+    run = prepare_run(system, road, **kw)
+    before = [np.array(a, copy=True) for g in run.kernel_args for a in g if hasattr(a, "shape")]
+    assert run.load_kernel() >= 0.0
+    after = [a for g in run.kernel_args for a in g if hasattr(a, "shape")]
+    for x, y in zip(before, after, strict=True):
+        np.testing.assert_array_equal(x, y)
+    a = run.execute()
+    b = simulate(system, road, **kw)
+    np.testing.assert_array_equal(a.node_force, b.node_force)
+
+
 def test_run_params_units_and_legacy_keys():
     system, road = _texture_case()
     r = simulate(system, road, duration=0.005, dt=1e-4, engine="table", history=20)

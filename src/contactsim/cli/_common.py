@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -14,6 +16,8 @@ __all__ = [
     "emit_json",
     "add_damping_args",
     "tyre_kwargs",
+    "check_output_path",
+    "available_memory",
 ]
 
 TYRE_HELP = (
@@ -104,3 +108,50 @@ def emit_json(obj) -> None:
 
     json.dump(obj, sys.stdout, default=conv, indent=1)
     sys.stdout.write("\n")
+
+
+def check_output_path(path: str | os.PathLike, option: str) -> Path:
+    """Refuse an output location that cannot be written, before any work is done.
+
+    Parameters
+    ----------
+    path : path
+        The file the command will write.
+    option : str
+        The option that named it (for the message), e.g. ``"--out"``.
+
+    Raises
+    ------
+    CLIError
+        When ``path`` is a directory, its folder does not exist or is not writable, or an
+        existing file there cannot be replaced.
+    """
+    from ._main import CLIError
+
+    p = Path(path)
+    if p.is_dir():
+        raise CLIError(f"{option} {path} is a directory: give a file name, e.g. {p / p.name}.h5")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise CLIError(
+            f"{option} {path}: folder {parent} does not exist (create it first, or choose "
+            f"another {option})"
+        )
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise CLIError(f"{option} {path}: folder {parent} is not writable: choose another {option}")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise CLIError(f"{option} {path} exists and is read-only: choose another {option}")
+    return p
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation (``MemAvailable`` of /proc/meminfo,
+    Linux), or None where it cannot be read."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None

@@ -50,11 +50,18 @@ def main(argv: list[str] | None = None) -> int:
         # no subcommand: the main job (simulate) on the built-in defaults, with any options
         argv = ["simulate", *argv]
     args = parser.parse_args(argv)
+    from ._signals import exit_code, install_handlers, last_signal
+
+    # SIGTERM (a scheduler, `timeout`, `kill`) ends a command like Ctrl-C: with a message
+    install_handlers()
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+        import signal
+
+        name = signal.Signals(last_signal() or signal.SIGINT).name
+        print(f"contactsim {args.command}: interrupted ({name})", file=sys.stderr)
+        return exit_code()
     except (CLIError, ValueError, FileNotFoundError, OSError) as exc:
         print(f"contactsim {args.command}: error: {exc}", file=sys.stderr)
         return 2

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
+
 from .._config import DEFAULT_TREAD_MODULUS, DEFAULT_TREAD_THICKNESS
 from ..roads import DEFAULT_ROAD
 from ._main import CLIError
@@ -117,19 +119,44 @@ def register(subparsers) -> None:
     p.set_defaults(func=handler)
 
 
-def handler(args) -> int:
-    import numpy as np
+def _check_outputs(args) -> str | None:
+    """Check every output location before any work; return the .rrd path (or None)."""
+    from pathlib import Path
 
-    from .._models import resolve_model as resolve
-    from ..contact import ContactSolveError, contact_system, simulate
-    from ._common import emit_json, tyre_kwargs
+    from ._common import check_output_path
 
-    if args.deflection_mm is not None and args.load_n is not None:
-        raise CLIError("give --load-n or --deflection-mm, not both")
-    tyre = resolve(args.tyre)
+    check_output_path(args.out, "--out")
+    rrd = None
+    if not args.no_rrd:
+        rrd = args.rrd or str(Path(args.out).with_suffix(".rrd"))
+        check_output_path(rrd, "--rrd")
+        if Path(rrd).resolve() == Path(args.out).resolve():
+            raise CLIError(f"--rrd and --out name the same file {args.out}: give --rrd X.rrd")
+    if args.plot:
+        check_output_path(args.plot, "--plot")
+    return rrd
+
+
+def _setup(args, phase: list[str]):
+    """Everything before the loop (runs in a worker thread; writes no file)."""
+    import dataclasses
+
+    from .._models import resolve_model
+    from ..contact import contact_system, prepare_run
+    from ._common import tyre_kwargs
+
+    def step(text: str) -> None:
+        phase[0] = text
+        if not args.no_progress:
+            print(f"contactsim simulate: {text} ...", file=sys.stderr, flush=True)
+
+    step(f"loading tyre {args.tyre}")
+    tyre = resolve_model(args.tyre)
     kw = tyre_kwargs(args)
     if args.rolling_radius is not None:
         kw["rolling_radius"] = args.rolling_radius
+    n_modes = getattr(tyre, "n_modes", None) or np.size(getattr(tyre, "omega", []))
+    step(f"eigen-solve of the rolling tyre at {args.speed_kmh:g} km/h ({n_modes} modes)")
     try:
         system = contact_system(
             tyre, args.speed_kmh, steady_convective=args.steady_convective, **kw
@@ -148,13 +175,62 @@ def handler(args) -> int:
         press["deflection"] = args.deflection_mm * 1e-3
     else:
         press["load"] = DEFAULT_LOAD_N if args.load_n is None else args.load_n
+    step(f"road {args.road}, static contact and compliances ({system.grid.nc} contact nodes)")
+    run = prepare_run(
+        system,
+        args.road,
+        duration=args.duration,
+        dt=args.dt,
+        engine=args.engine,
+        history=args.history,
+        tread=args.tread,
+        tread_modulus=args.tread_modulus_mpa * 1e6,
+        tread_thickness=args.tread_thickness_mm * 1e-3,
+        lcp=args.lcp,
+        allow_coarse_dt=args.allow_coarse_dt,
+        **press,
+    )
+    run.params = dataclasses.replace(run.params, tyre_spec=str(args.tyre), road_spec=str(args.road))
+    _check_memory(run)
+    step(f"loading the {args.engine} kernel (compiled once, then cached)")
+    run.load_kernel()
+    return run
+
+
+def _check_memory(run) -> None:
+    """Refuse a run whose result cannot fit in the memory this machine has free."""
+    from ._common import available_memory
+
+    need = run.result_nbytes + run.state_nbytes
+    free = available_memory()
+    if free is not None and need > 0.8 * free:
+        p = run.params
+        fits = p.duration_s * 0.8 * free / need
+        raise CLIError(
+            f"this run needs {need / 1024**3:.1f} GiB ({p.n_steps} steps x {p.n_contact} "
+            f"contact nodes) but {free / 1024**3:.1f} GiB is free: use --duration "
+            f"{fits:.3g} or less, or a coarser --dt"
+        )
+
+
+def handler(args) -> int:
+    from ..contact import ContactSolveError
+    from ._common import emit_json
+    from ._signals import atomic_output, exit_code, held_signals, install_handlers, run_setup
+
+    if args.deflection_mm is not None and args.load_n is not None:
+        raise CLIError("give --load-n or --deflection-mm, not both")
+    rrd = _check_outputs(args)
+    install_handlers()
+    phase = ["starting"]
+    run = run_setup(lambda: _setup(args, phase), command="simulate", phase=lambda: phase[0])
 
     bar = None
     if not args.no_progress:
         from tqdm import tqdm
 
         bar = tqdm(
-            total=max(int(round(args.duration / args.dt)), 1),
+            total=max(run.n_steps, 1),
             unit="step",
             file=sys.stderr,
             desc="simulate",
@@ -165,57 +241,43 @@ def handler(args) -> int:
         bar.update(done - bar.n)
 
     try:
-        result = simulate(
-            system,
-            args.road,
-            duration=args.duration,
-            dt=args.dt,
-            engine=args.engine,
-            history=args.history,
-            tread=args.tread,
-            tread_modulus=args.tread_modulus_mpa * 1e6,
-            tread_thickness=args.tread_thickness_mm * 1e-3,
-            lcp=args.lcp,
-            allow_coarse_dt=args.allow_coarse_dt,
-            progress=progress if bar else None,
-            **press,
-        )
+        result = run.execute(progress=progress if bar else None)
         failure = None
     except ContactSolveError as exc:
         result, failure = exc.result, exc
     finally:
         if bar is not None:
             bar.close()
-    result.params["tyre_spec"] = str(args.tyre)
-    result.params["road_spec"] = str(args.road)
-    result.save(args.out)
-    if args.plot:
-        result.plot(args.plot)
-    rrd = None
-    viewer = {}
-    if not args.no_rrd or args.spawn:
-        from ..study import viewer_inputs
+    with held_signals() as held:
+        result.params["tyre_spec"] = str(args.tyre)
+        result.params["road_spec"] = str(args.road)
+        with atomic_output(args.out) as tmp:
+            result.save(tmp)
+        if args.plot:
+            with atomic_output(args.plot) as tmp:
+                result.plot(tmp)
+        viewer = {}
+        if rrd is not None or args.spawn:
+            from ..study import viewer_inputs
 
-        # the viewer computes nothing: the road heights under the patch come from the run's
-        # road, re-created from params["road_spec"] (road="auto")
-        viewer = viewer_inputs(result)
-    if not args.no_rrd:
-        from pathlib import Path
-
-        rrd = args.rrd or str(Path(args.out).with_suffix(".rrd"))
-        try:
-            result.log_rerun(rrd, **viewer)
-        except ImportError as exc:
-            if args.rrd:
-                raise CLIError(f"cannot write {args.rrd}: {exc}") from exc
-            # the viewer module is optional for the default output
-            print(f"contactsim simulate: no .rrd written ({exc})", file=sys.stderr)
-            rrd = None
-    if args.spawn:
+            # the viewer computes nothing: the road heights under the patch come from here
+            viewer = viewer_inputs(result, road=run.road)
+        if rrd is not None:
+            try:
+                with atomic_output(rrd) as tmp:
+                    result.log_rerun(tmp, **viewer)
+            except ImportError as exc:
+                if args.rrd:
+                    raise CLIError(f"cannot write {args.rrd}: {exc}") from exc
+                # the viewer module is optional for the default output
+                print(f"contactsim simulate: no .rrd written ({exc})", file=sys.stderr)
+                rrd = None
+    if args.spawn and not held:
         try:
             result.log_rerun(None, spawn=True, **viewer)
         except (ImportError, RuntimeError) as exc:
             raise CLIError(f"--spawn: {exc} (the result was saved to {args.out})") from exc
+    interrupted = result.interrupted or bool(held)
     summary = result.summary()
     summary["out"] = str(args.out)
     summary["rrd"] = rrd
@@ -242,4 +304,11 @@ def handler(args) -> int:
         )
     if failure is not None:
         raise CLIError(f"{failure} (partial result saved to {args.out})")
-    return 130 if result.interrupted else 0
+    if interrupted:
+        print(
+            f"contactsim simulate: interrupted after {summary['steps']} of {run.n_steps} "
+            f"steps; the partial result is in {args.out}",
+            file=sys.stderr,
+        )
+        return exit_code()
+    return 0

@@ -184,6 +184,20 @@ class Run:
         """Bytes of the arrays held for the kernels (engine state, compliances, outputs)."""
         return _nbytes(*self.kernel_args)
 
+    def load_kernel(self) -> float:
+        """Compile the engine's kernel, or load it from the Numba cache, before the loop.
+
+        A call over an empty step range: it runs no step and changes no state, so the loop
+        of :meth:`execute` starts at once and a caller can report (and interrupt) this
+        phase on its own. Returns the wall time it took, s.
+        """
+        t0 = time.perf_counter()
+        empty = np.zeros((0, self.grid.nc))
+        status = self.kernel(1, 1, empty, *self.kernel_args)
+        if status:  # pragma: no cover - an empty range cannot fail
+            raise RuntimeError(f"the {self.params.engine} kernel failed on an empty range")
+        return time.perf_counter() - t0
+
     def execute(
         self, progress: Callable[[int, int], None] | None = None, chunk: int = 500
     ) -> SimulationResult:
