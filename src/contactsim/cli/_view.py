@@ -6,6 +6,12 @@ import argparse
 
 __all__ = ["register"]
 
+# The same values as contactsim.viz.DEFAULT_BIND / RERUN_WEB_VIEWER_PORT / RERUN_GRPC_PORT
+# (tests/test_cli_view.py checks), written out so building the parser imports no numpy.
+_BIND = "127.0.0.1"
+_WEB_PORT = 9090
+_GRPC_PORT = 9876
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -17,14 +23,38 @@ def register(subparsers) -> None:
         "command says so and exits with code 2, unless --web serves a browser viewer. "
         "Entities: /forces/total (N), /forces/centroid/x|y (m), /contact/area (m^2), "
         "/displacement/* (m), /patch/points, /patch/arrows, /road/strip, /tyre/surface, "
-        "/campbell/* (Hz vs km/h); positions in the vehicle frame, m; time in s.",
+        "/campbell/* (Hz vs km/h); positions in the vehicle frame, m; time in s. "
+        "The viewer's servers listen on 127.0.0.1 (this machine only) unless --bind says "
+        "otherwise; from another machine use an SSH tunnel "
+        "(ssh -L 9090:localhost:9090 -L 9876:localhost:9876 HOST).",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("rrd", nargs="+", help="recording file(s), .rrd")
     p.add_argument(
         "--web",
         action="store_true",
-        help="serve a web viewer over HTTP instead of opening a window (no display needed)",
+        help="serve a web viewer over HTTP and open it in the default browser ($BROWSER) "
+        "instead of opening a window (no display needed); the page is at "
+        "http://127.0.0.1:PORT",
+    )
+    p.add_argument(
+        "--bind",
+        default=_BIND,
+        metavar="ADDRESS",
+        help="IP address the viewer's servers listen on; 0.0.0.0 or :: exposes the "
+        "recording to every machine that can reach this one (a warning is printed)",
+    )
+    p.add_argument(
+        "--port",
+        type=int,
+        default=_WEB_PORT,
+        help="HTTP port of the web viewer page, with --web (0 picks a free port)",
+    )
+    p.add_argument(
+        "--grpc-port",
+        type=int,
+        default=_GRPC_PORT,
+        help="port of the gRPC server the viewer streams the recording from",
     )
     p.add_argument(
         "--check",
@@ -41,11 +71,23 @@ def _handler(args) -> int:
         check_rrd_file,
         display_available,
         no_display_message,
+        non_loopback_warning,
         run_viewer,
         viewer_command,
     )
     from ._main import CLIError
 
+    try:
+        cmd_options = dict(
+            web=args.web,
+            bind=args.bind,
+            port=args.port if args.web else None,
+            grpc_port=args.grpc_port,
+        )
+        viewer_command([], **cmd_options)  # validate the address and ports before any work
+        warning = non_loopback_warning(args.bind)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
     paths = [check_rrd_file(p) for p in args.rrd]
     if args.check:
         from rerun.chunk import RrdReader
@@ -59,7 +101,9 @@ def _handler(args) -> int:
         return 0
     if not args.web and not display_available():
         raise CLIError(no_display_message(paths[0]))
-    cmd = viewer_command(paths, web=args.web)
+    cmd = viewer_command(paths, **cmd_options)
+    if warning:
+        print(warning, file=sys.stderr)
     print("running: " + " ".join(cmd), file=sys.stderr)
     rc = run_viewer(cmd)
     if rc != 0:

@@ -22,14 +22,22 @@ from ._rerun import LogStats, frame_indices, log_result, pick_nodes
 from ._result_plot import plot_result
 from ._road_plot import plot_road
 from ._viewer import (
+    DEFAULT_BIND,
+    RERUN_GRPC_PORT,
+    RERUN_WEB_VIEWER_PORT,
     check_rrd_file,
     display_available,
+    is_loopback,
     no_display_message,
+    non_loopback_warning,
     run_viewer,
     viewer_command,
 )
 
 __all__ = [
+    "DEFAULT_BIND",
+    "RERUN_GRPC_PORT",
+    "RERUN_WEB_VIEWER_PORT",
     "CampbellData",
     "LogStats",
     "RoadStrip",
@@ -39,8 +47,10 @@ __all__ = [
     "default_blueprint",
     "display_available",
     "frame_indices",
+    "is_loopback",
     "log_result",
     "no_display_message",
+    "non_loopback_warning",
     "pick_nodes",
     "plot_campbell",
     "plot_contact_forces",

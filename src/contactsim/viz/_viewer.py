@@ -1,19 +1,36 @@
-"""Finding out whether a native Rerun viewer can open, and opening one on a file."""
+"""Finding out whether a native Rerun viewer can open, and opening one on a file.
+
+The viewer's servers listen on the loopback interface unless asked otherwise: a served
+recording is readable by anyone who can reach the port, so exposing it is opt-in.
+"""
 
 from __future__ import annotations
 
+import ipaddress
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 __all__ = [
+    "DEFAULT_BIND",
+    "RERUN_GRPC_PORT",
+    "RERUN_WEB_VIEWER_PORT",
     "display_available",
     "no_display_message",
     "viewer_command",
     "check_rrd_file",
+    "is_loopback",
+    "non_loopback_warning",
     "run_viewer",
 ]
+
+#: Address the viewer's servers listen on unless told otherwise (loopback only).
+DEFAULT_BIND = "127.0.0.1"
+#: Rerun 0.41's default port of the web viewer's HTTP page (``--web-viewer-port``).
+RERUN_WEB_VIEWER_PORT = 9090
+#: Rerun 0.41's default port of its gRPC server, which streams the recording (``--port``).
+RERUN_GRPC_PORT = 9876
 
 
 def display_available(environ: dict[str, str] | None = None) -> bool:
@@ -77,16 +94,105 @@ def check_rrd_file(path: str | os.PathLike) -> Path:
     return p
 
 
-def viewer_command(paths: list[str | os.PathLike], *, web: bool = False) -> list[str]:
+def _bind_address(address: str) -> ipaddress.IPv4Address | ipaddress.IPv6Address:
+    """Parse a bind address (``localhost`` and ``[::1]`` accepted); ValueError if not an IP."""
+    text = str(address).strip()
+    if text.lower() == "localhost":
+        text = DEFAULT_BIND
+    if text.startswith("[") and text.endswith("]"):
+        text = text[1:-1]
+    try:
+        return ipaddress.ip_address(text)
+    except ValueError:
+        raise ValueError(
+            f"bind address {address!r} is not an IP address; give e.g. 127.0.0.1 (this "
+            "machine only, the default), ::1, or 0.0.0.0 / :: (every interface)"
+        ) from None
+
+
+def is_loopback(address: str) -> bool:
+    """True when ``address`` (an IP, ``localhost`` or ``[::1]``) is only reachable locally.
+
+    Raises
+    ------
+    ValueError
+        ``address`` is not an IP address.
+    """
+    return _bind_address(address).is_loopback
+
+
+def non_loopback_warning(address: str) -> str | None:
+    """One-line warning for a bind address other machines can reach, None for loopback."""
+    if is_loopback(address):
+        return None
+    return (
+        f"warning: the viewer listens on {address}, not loopback: anyone who can reach this "
+        f"machine can read the recording (use --bind {DEFAULT_BIND} to keep it local)"
+    )
+
+
+def _port(value: int | None, name: str) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 65535:
+        raise ValueError(f"{name} must be an integer port in 0..65535, got {value!r}")
+    return value
+
+
+def viewer_command(
+    paths: list[str | os.PathLike],
+    *,
+    web: bool = False,
+    bind: str = DEFAULT_BIND,
+    port: int | None = None,
+    grpc_port: int | None = None,
+) -> list[str]:
     """Command line that opens ``paths`` in the Rerun viewer of this environment.
 
     Uses the ``rerun_cli`` module of the installed rerun-sdk (the same version that wrote
-    the file), so no separate viewer install is needed. ``web=True`` serves a web viewer
-    over HTTP instead of opening a window (works without a display).
+    the file), so no separate viewer install is needed.
+
+    Parameters
+    ----------
+    paths : list of path
+        Recordings (.rrd) to open.
+    web : bool
+        Serve a web viewer over HTTP and open it in the default browser (``$BROWSER``)
+        instead of opening a native window; works without a display.
+    bind : str
+        IP address the viewer's servers listen on (Rerun's ``--bind``; Rerun's own default
+        is every interface, ours is ``127.0.0.1``, this machine only). ``0.0.0.0`` or
+        ``::`` exposes the recording to the network.
+    port : int, optional
+        HTTP port of the web viewer page (Rerun's ``--web-viewer-port``, default 9090;
+        0 picks a free one). Only with ``web=True``.
+    grpc_port : int, optional
+        Port of the gRPC server the viewer reads the recording from (Rerun's ``--port``,
+        default 9876).
+
+    Returns
+    -------
+    list of str
+        The command, for :func:`run_viewer`.
+
+    Raises
+    ------
+    ValueError
+        ``bind`` is not an IP address, a port is out of range, or ``port`` without ``web``.
     """
+    address = str(_bind_address(bind))
+    port = _port(port, "port")
+    grpc_port = _port(grpc_port, "grpc_port")
+    if port is not None and not web:
+        raise ValueError("port is the web viewer's HTTP port: give it with web=True")
     cmd = [sys.executable, "-m", "rerun_cli"]
     if web:
         cmd.append("--web-viewer")
+    cmd += ["--bind", address]
+    if port is not None:
+        cmd += ["--web-viewer-port", str(port)]
+    if grpc_port is not None:
+        cmd += ["--port", str(grpc_port)]
     cmd.extend(str(p) for p in paths)
     return cmd
 
