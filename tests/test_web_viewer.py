@@ -34,7 +34,7 @@ import pytest
 CHROMIUM = "/usr/bin/chromium"
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 WIDTH, HEIGHT = 1280, 800
-#: colour Rerun 0.41 gives a single unnamed-colour series (/forces/total, /contact/area)
+#: line colour Rerun 0.41 picks (auto colour, contactsim sets none) for /forces/total, /contact/area
 SERIES_RGB = (77, 188, 181)
 #: everything the browser waits for (server start, wasm download and compile, first data)
 DEADLINE_S = 75.0
@@ -151,22 +151,31 @@ class DevTools:
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
-    """Terminate ``proc`` and everything it started (its own session), then reap it."""
-    for sig, wait in ((signal.SIGTERM, 10.0), (signal.SIGKILL, 10.0)):
+    """Terminate ``proc`` and everything it started (its own session), then reap it.
+
+    SIGTERM first (Rerun and Chromium shut down cleanly), SIGKILL for whatever is left
+    after 10 s, then wait until no process of the group exists any more (up to 10 s).
+    """
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+    except ProcessLookupError:
+        pass
+    try:
+        proc.wait(timeout=10.0)
+    except subprocess.TimeoutExpired:
+        pass
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)  # children may outlive the leader
+    except ProcessLookupError:
+        pass
+    proc.wait(timeout=10.0)
+    deadline = time.monotonic() + 10.0
+    while time.monotonic() < deadline:
         try:
-            os.killpg(proc.pid, sig)
+            os.killpg(proc.pid, 0)
         except ProcessLookupError:
-            break
-        try:
-            proc.wait(timeout=wait)
-            # children may outlive the leader for a moment: make sure the group is gone
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            break
-        except subprocess.TimeoutExpired:
-            continue
-        break
-    proc.wait(timeout=10)
+            return
+        time.sleep(0.1)
 
 
 def _free_port() -> int:
