@@ -39,7 +39,7 @@ def rrd(tmp_path_factory):
 def test_help():
     p = _run("--help")
     assert p.returncode == 0, p.stderr
-    for word in ("--web", "--check", "DISPLAY", "/forces/total"):
+    for word in ("--web", "--check", "--bind", "--port", "127.0.0.1", "DISPLAY", "/forces/total"):
         assert word in p.stdout, f"{word} missing from view --help"
 
 
