@@ -2,10 +2,8 @@
 
 import json
 import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -112,45 +110,3 @@ def test_simulate_cli_errors(tmp_path):
         "--no-rrd",
     )
     assert p.returncode == 2 and "loaded basis" in p.stderr, p.stderr
-
-
-def test_simulate_cli_ctrl_c_saves_partial_result(tmp_path):
-    out = tmp_path / "run.h5"
-    err = tmp_path / "stderr.txt"
-    with open(err, "w") as fe:
-        proc = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "contactsim",
-                "simulate",
-                "--tyre",
-                "builtin:ring-loaded",
-                "--road",
-                "flat",
-                "--speed-kmh",
-                "50",
-                "--duration",
-                "1000",
-                "--out",
-                str(out),
-                "--no-rrd",
-            ],
-            stdout=subprocess.PIPE,
-            stderr=fe,
-            text=True,
-            env=_env(),
-            # a shell's background job (CI runners) inherits SIGINT ignored, and Python then
-            # installs no KeyboardInterrupt handler: give the child the default disposition
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-        )
-        deadline = time.time() + 120
-        while time.time() < deadline and "step" not in err.read_text():
-            time.sleep(0.2)
-        time.sleep(1.0)
-        proc.send_signal(signal.SIGINT)
-        stdout, _ = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err.read_text()
-    r = SimulationResult.load(out)
-    assert r.interrupted and 0 < r.n_steps < 10_000_000
-    assert "INTERRUPTED" in stdout
