@@ -105,7 +105,8 @@ def test_shipped_model_loads_without_felupe_or_pypardiso(tmp_path):
         sys.modules["felupe"] = None
         sys.modules["pypardiso"] = None
         import contactsim.tyres.fe3d as fe3d
-        model = fe3d.load_builtin("fe3d_2750N.h5", progress=False)
+        from contactsim import resolve_model
+        model = resolve_model("builtin:fe3d")
         assert model.n_modes == 600 and model.is_loaded, model
         print("loaded", round(float(model.static_force[:, 2].sum()), 1))
         try:
@@ -129,7 +130,8 @@ def test_import_and_load_do_not_import_the_fe_stack(tmp_path):
         import sys
         import contactsim.tyres.fe3d as fe3d
         from contactsim.tyres.fe3d._cache import cache_key
-        fe3d.load_builtin("fe3d_2750N.h5", progress=False)
+        from contactsim import resolve_model
+        resolve_model("builtin:fe3d")
         cache_key("fe3d", {"load_N": 2750.0})
         heavy = sorted(
             m for m in sys.modules if m.split(".")[0] in ("felupe", "pypardiso", "mkl")

@@ -80,7 +80,7 @@ SHARED_PRIVATE = frozenset({"_config", "_version", "_models"})
 EXCEPTIONS: dict[tuple[str, str], str] = {
     ("contactsim.tyres._deprecated", "contactsim._models"): (
         "the one deprecated upward shim: contactsim.tyres.resolve/builtin_names/"
-        "load_tyre_file and tyres.fe3d.load_builtin/model_from_basis/BUILTINS forward to "
+        "load_tyre_file forward to "
         "contactsim._models at call time; remove with those names"
     ),
     ("contactsim.roads", "contactsim.viz"): (

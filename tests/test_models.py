@@ -139,8 +139,6 @@ def test_shipped_files_are_read_with_paper_nodes():
         ("contactsim.tyres", "resolve", "resolve_model"),
         ("contactsim.tyres", "builtin_names", "builtin_names"),
         ("contactsim.tyres", "load_tyre_file", "load_tyre_file"),
-        ("contactsim.tyres.fe3d", "load_builtin", "load_shipped_fe3d"),
-        ("contactsim.tyres.fe3d", "model_from_basis", "model_from_basis"),
     ],
 )
 def test_deprecated_shims_warn_and_forward(module, name, new):
@@ -161,9 +159,10 @@ def test_deprecated_resolve_returns_the_same_as_resolve_model():
     with pytest.warns(DeprecationWarning, match="contactsim.builtin_names"):
         from contactsim.tyres import builtin_names
     assert builtin_names() == _models.builtin_names()
-    with pytest.warns(DeprecationWarning, match="builtin_loaders"):
-        from contactsim.tyres.fe3d import BUILTINS
-    assert set(BUILTINS) == {"builtin:fe3d", "builtin:fe3d-unloaded"}
+    import contactsim.tyres.fe3d as fe3d
+
+    for gone in ("load_builtin", "model_from_basis", "BUILTINS"):  # removed in 0.2.0
+        assert not hasattr(fe3d, gone)
 
 
 def test_rolling_fd_names_moved_to_numerics():

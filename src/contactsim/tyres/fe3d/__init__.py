@@ -5,12 +5,12 @@ Importing this package and loading the shipped reduced models need neither FElup
 pypardiso; building a tyre needs FElupe (``pip install 'contactsim[fe]'``), else
 :class:`MissingExtraError`.
 
-Loading the shipped reduced models moved to :mod:`contactsim._models`
-(:func:`contactsim.resolve_model`); ``load_builtin``, ``model_from_basis`` and ``BUILTINS``
-still work here with a DeprecationWarning (:mod:`contactsim.tyres._deprecated`).
+Loading the shipped reduced models (``load_builtin``, ``model_from_basis`` and ``BUILTINS``
+until 0.1.0) moved to :mod:`contactsim._models` (:func:`contactsim.resolve_model`,
+``load_shipped_fe3d``, ``model_from_basis``): they return ``RollingModel`` objects, and
+tyres/ knows nothing of rolling/.
 """
 
-from .._deprecated import forward as _forward
 from ._analysis import mode_table, patch_size, radial_family
 from ._basis import PAPER_NODE_ANGLES_DEG
 from ._build import build_fe3d
@@ -45,17 +45,3 @@ __all__ = [
     "revolve_section",
     "section_mesh",
 ]
-
-#: deprecated name -> (replacement, getter on contactsim._models)
-_DEPRECATED = {
-    "load_builtin": ("contactsim._models.load_shipped_fe3d", lambda m: m.load_shipped_fe3d),
-    "model_from_basis": ("contactsim._models.model_from_basis", lambda m: m.model_from_basis),
-    "BUILTINS": (
-        "contactsim._models.builtin_loaders()",
-        lambda m: {k: v for k, v in m.builtin_loaders().items() if k in SHIPPED},
-    ),
-}
-
-
-def __getattr__(name: str):
-    return _forward(__name__, name, _DEPRECATED)
