@@ -3,11 +3,12 @@
 ``tyres/`` builds tyre models and knows nothing of :mod:`contactsim.rolling`; resolving tyre
 specs to a ``ModalBasis`` or ``RollingModel`` moved to :mod:`contactsim._models`
 (:func:`contactsim.resolve_model`), which sits above both. The old names
-(``contactsim.tyres.resolve``, ``builtin_names``, ``load_tyre_file``, used by the README
-of 0.1.0) still work through the package's module ``__getattr__``, which calls :func:`forward`: it warns and imports
-``contactsim._models`` by name at call time, so importing ``contactsim.tyres`` never
-imports rolling/. ``tests/test_import_graph.py`` lists this module as the only allowed
-exception to the tyres/ layer rule; remove it with the deprecated names.
+(``contactsim.tyres.resolve``, ``builtin_names``, ``load_tyre_file``, used by the README of
+0.1.0) still work through the package's module ``__getattr__``, which calls
+:func:`forward`: it warns and imports ``contactsim._models`` by name at call time, so
+importing ``contactsim.tyres`` never imports rolling/. ``tests/test_import_graph.py`` lists
+this module as the only allowed exception to the tyres/ layer rule; remove it with the
+deprecated names.
 """
 
 from __future__ import annotations
