@@ -178,3 +178,34 @@ def test_cli_bad_bind_is_a_clear_error(rrd, monkeypatch, capsys):
     rc, seen, out = _view_in_process(monkeypatch, capsys, "--web", "--bind", "nowhere", str(rrd))
     assert rc == 2 and not seen, out.err
     assert "not an IP address" in out.err, out.err
+
+
+def test_spawned_viewer_listens_on_loopback_only(monkeypatch):
+    """``log_result(spawn=True)`` / ``simulate --spawn`` start the native viewer themselves
+    with ``--bind 127.0.0.1`` (rerun's own spawn listens on every interface) and stream to
+    it only once it listens."""
+    import socket
+    import subprocess
+
+    from contactsim.viz import _rerun
+
+    started = []
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen()
+    port = server.getsockname()[1]
+
+    class FakePopen:
+        def __init__(self, cmd, **kw):
+            started.append((cmd, kw))
+
+    monkeypatch.setattr(subprocess, "Popen", FakePopen)
+    try:
+        url = _rerun._spawn_local_viewer(grpc_port=port, timeout_s=30)
+    finally:
+        server.close()
+    ((cmd, kw),) = started
+    assert cmd[cmd.index("--bind") + 1] == "127.0.0.1"
+    assert cmd[cmd.index("--port") + 1] == str(port) and "--expect-data-soon" in cmd
+    assert kw.get("start_new_session") is True
+    assert url == f"rerun+http://127.0.0.1:{port}/proxy"

@@ -403,13 +403,39 @@ def _recording(path, spawn: bool, recording, app_id: str, blueprint):
     if path is not None:
         sinks.append(rr.FileSink(str(path)))
     if spawn:
-        rec.spawn(connect=False)
-        sinks.append(rr.GrpcSink())
+        # not rec.spawn(): rerun's spawn starts the viewer listening on every interface
+        sinks.append(rr.GrpcSink(url=_spawn_local_viewer()))
     if sinks:
         rec.set_sinks(*sinks)
     if blueprint is not None:
         rec.send_blueprint(blueprint)
     return rec
+
+
+def _spawn_local_viewer(grpc_port: int = 9876, timeout_s: float = 60.0) -> str:
+    """Start a native Rerun viewer bound to 127.0.0.1 (detached) and return the gRPC URL to
+    stream to; waits until it listens, so no data is sent into the void."""
+    import socket
+    import subprocess
+    import time
+
+    from ._viewer import DEFAULT_BIND, viewer_command
+
+    cmd = [*viewer_command([], bind=DEFAULT_BIND, grpc_port=grpc_port), "--expect-data-soon"]
+    subprocess.Popen(cmd, start_new_session=True, stdin=subprocess.DEVNULL)
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            with socket.create_connection((DEFAULT_BIND, grpc_port), timeout=1.0):
+                break
+        except OSError:
+            if time.monotonic() > deadline:
+                raise RuntimeError(
+                    f"the Rerun viewer did not listen on {DEFAULT_BIND}:{grpc_port} within "
+                    f"{timeout_s:g} s"
+                ) from None
+            time.sleep(0.1)
+    return f"rerun+http://{DEFAULT_BIND}:{grpc_port}/proxy"
 
 
 def _info_markdown(a, stats: LogStats, speed, tyre_name: str) -> str:
