@@ -36,9 +36,12 @@ def test_csv_tsv_whitespace_and_header_units(tmp_path):
     (tmp_path / "c.txt").write_text(
         "x (m)  z (m)\n" + "".join(f"{a / 1e3} {b / 1e3}\n" for a, b in zip(x, z, strict=True))
     )
+    zm = z * 1e-3 - np.mean(z * 1e-3)  # measured text profiles: referenced to their mean
     for name in ("a.csv", "b.tsv", "c.txt"):
         r = read_road(tmp_path / name)
-        assert_allclose(r.z, z * 1e-3, atol=1e-12, err_msg=name)
+        assert_allclose(r.z, zm, atol=1e-12, err_msg=name)
+        assert r.datum_m == pytest.approx(np.mean(z * 1e-3), abs=1e-12)
+        assert_allclose(read_road(tmp_path / name, datum="keep").z, z * 1e-3, atol=1e-12)
         assert r.spacing == pytest.approx(0.5e-3) and not r.is_2d
     assert_allclose(road_from_spec(str(tmp_path / "a.csv")).x, x * 1e-3, atol=1e-12)
 
@@ -53,8 +56,9 @@ def test_xyz_grid_and_its_errors(tmp_path):
     rows = rows[rng.permutation(len(rows))]
     f = tmp_path / "map.csv"
     np.savetxt(f, rows, delimiter=",", header="x,y,z", comments="")
-    r = read_road(f)
+    r = read_road(f, datum="keep")
     assert r.is_2d and r.z.shape == (3, 10)
+    assert_allclose(read_road(f).z, r.z - r.z.mean(), atol=1e-15, err_msg="map mean removed")
     assert_allclose(r.height([3.5e-3], [1e-3]), [0.35e-3 + 0.01e-3], atol=1e-12)
     np.savetxt(f, rows[:-1], delimiter=",")
     with pytest.raises(RoadError, match="full grid"):
@@ -81,7 +85,7 @@ def test_esri_ascii_grid_orientation_and_nodata(tmp_path):
     body = "\n".join(" ".join(f"{v:g}" for v in row) for row in data)
     f = tmp_path / "g.asc"
     f.write_text(head + body + "\n")
-    r = read_road(f)
+    r = read_road(f, datum="keep")
     assert r.is_2d and r.z.shape == (3, 6)
     assert_allclose(r.y, [-1e-3, 0.0, 1e-3], atol=1e-15)
     assert_allclose(r.z[0], 0.1e-3, err_msg="bottom row (smallest y) is the last in the file")
@@ -176,7 +180,11 @@ def test_captif_reader_on_synthetic_file_with_all_quirks(tmp_path):
     lines += [f"{p:.3f}\t{a:.3f}\t{'NaN' if np.isnan(b) else f'{b:.3f}'}" for p, a, b in rows]
     f = tmp_path / "t.dat"
     f.write_text("\r\n".join(lines) + "\r\n")
-    r = read_captif(f, spacing=None)
+    r = read_captif(f, spacing=None, datum="keep")
+    m = read_captif(f, spacing=None)
+    assert_allclose(m.z, r.z - r.z.mean(), atol=1e-15, err_msg="default: mean height removed")
+    assert_allclose(m.raw[1], r.raw[1] - r.z.mean(), atol=1e-15, err_msg="raw shifted too")
+    assert m.datum_m == pytest.approx(r.z.mean(), abs=1e-15)
     assert r.meta["Road Name"] == "TEST"
     assert r.meta["plate_start_mm"] == pytest.approx(32.0, abs=0.06)
     assert r.meta["plate_end_mm"] == pytest.approx(268.0, abs=0.06)

@@ -5,7 +5,10 @@ Schema: CONVENTIONS section 2. SI units throughout (m, rad/s, kg, N).
 
 from __future__ import annotations
 
+import lzma
 import os
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -13,7 +16,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["ModalBasis", "BasisError", "node_angles"]
+__all__ = ["ModalBasis", "BasisError", "node_angles", "check_file_signature", "UNREADABLE_ERRORS"]
 
 _ATTRS = ("load_N", "pressure_Pa", "rolling_radius_m", "name", "provenance", "road_z")
 _DIRS = {"x": 0, "y": 1, "z": 2}
@@ -21,6 +24,50 @@ _DIRS = {"x": 0, "y": 1, "z": 2}
 
 class BasisError(ValueError):
     """A modal basis is inconsistent; the message says what and how to fix it."""
+
+
+#: Exceptions of the file libraries that mean "this file is not what it claims to be".
+UNREADABLE_ERRORS = (
+    OSError,
+    EOFError,
+    KeyError,
+    IndexError,
+    TypeError,
+    ValueError,
+    UnicodeError,
+    zipfile.BadZipFile,
+    lzma.LZMAError,
+    zlib.error,
+)
+_EXPECTED = (
+    "a ModalBasis written by ModalBasis.save (HDF5 .h5/.hdf5 or .npz with nodes, omega, "
+    "modes, mass, section)"
+)
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def check_file_signature(path: Path, what: str, expected: str, error: type[Exception]) -> None:
+    """Raise ``error`` (one line, naming ``path``) unless ``path`` is a non-empty HDF5 file
+    (``.npz``: a zip archive), as ``expected`` says."""
+    if path.stat().st_size == 0:
+        raise error(f"cannot read {what} {str(path)!r}: the file is empty; expected {expected}")
+    if path.suffix.lower() == ".npz":
+        if not zipfile.is_zipfile(path):
+            raise error(
+                f"cannot read {what} {str(path)!r}: not an .npz archive (no zip signature); "
+                f"expected {expected}"
+            )
+        return
+    import h5py
+
+    if not h5py.is_hdf5(path):
+        raise error(
+            f"cannot read {what} {str(path)!r}: not an HDF5 file (no HDF5 signature; "
+            f"truncated or another format?); expected {expected}"
+        )
 
 
 def node_angles(xyz: np.ndarray) -> np.ndarray:
@@ -431,26 +478,47 @@ class ModalBasis:
 
     @classmethod
     def load(cls, path: str | os.PathLike, *, check: bool = True) -> ModalBasis:
-        """Read a basis written by :meth:`save` (HDF5 or npz)."""
+        """Read a basis written by :meth:`save` (HDF5 or npz).
+
+        Raises
+        ------
+        FileNotFoundError
+            If ``path`` does not exist.
+        BasisError
+            One line naming the file, for an empty, truncated, garbage or inconsistent
+            file (npz files are read with ``allow_pickle=False``).
+        """
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"basis file {str(path)!r} does not exist")
         try:
-            if path.suffix == ".npz":
+            check_file_signature(path, "basis file", _EXPECTED, BasisError)
+            if path.suffix.lower() == ".npz":
                 with np.load(path, allow_pickle=False) as z:
                     d = {k: z[k] for k in z.files}
             else:
                 import h5py
 
                 with h5py.File(path, "r") as f:
-                    if f.attrs.get("contactsim_kind", "ModalBasis") != "ModalBasis":
+                    kind = f.attrs.get("contactsim_kind", "ModalBasis")
+                    if isinstance(kind, bytes):
+                        kind = kind.decode(errors="replace")
+                    if not (isinstance(kind, str) and kind == "ModalBasis"):
                         raise BasisError(
-                            f"{path} holds a {f.attrs['contactsim_kind']}, not a ModalBasis"
+                            f"{path} holds a {kind!s:.40}, not a ModalBasis"
+                            + (
+                                " (read it with RollingModel.load)"
+                                if kind == "RollingModel"
+                                else ""
+                            )
                         )
-                    d = {k: f[k][()] for k in f.keys()}
+                    d = {k: f[k][()] for k in f.keys() if isinstance(f[k], h5py.Dataset)}
                     d.update({k: f.attrs[k] for k in f.attrs.keys()})
-        except (OSError, KeyError, ValueError) as exc:
-            if isinstance(exc, BasisError):
-                raise
-            raise BasisError(f"cannot read basis file {str(path)!r}: {exc}") from exc
-        return cls.from_dict(d, check=check)
+            return cls.from_dict(d, check=check)
+        except BasisError as exc:
+            msg = _one_line(exc)
+            raise BasisError(msg if str(path) in msg else f"{path}: {msg}") from None
+        except UNREADABLE_ERRORS as exc:
+            raise BasisError(
+                f"cannot read basis file {str(path)!r}: {_one_line(exc)}; expected {_EXPECTED}"
+            ) from None

@@ -51,6 +51,11 @@ def register(subparsers) -> None:
         help="MPD mode: spot (slope removed per 100 mm segment) or continuous (174.2 mm "
         "high-pass) (default spot)",
     )
+    pi.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bar on stderr (shown only on a terminal: read, MPD, spectrum, ISO 8608)",
+    )
     _reader_args(pi)
     pi.set_defaults(func=_info)
 
@@ -127,6 +132,13 @@ def _reader_args(p: argparse.ArgumentParser) -> None:
         choices=("mm", "m", "um"),
         help="units of a .csv/.tsv/.txt/.asc file (default: header hint, else mm)",
     )
+    p.add_argument(
+        "--datum",
+        choices=("mean", "keep"),
+        help="height reference of a file: mean subtracts the mean height (the default for "
+        "text files: a measured profile's zero is arbitrary, and the tyre is placed over z = "
+        "0), keep keeps the file's heights (the default for .npz/.h5)",
+    )
 
 
 def _load(spec: str, args: argparse.Namespace):
@@ -142,19 +154,42 @@ def _load(spec: str, args: argparse.Namespace):
     suf = file_kind(path)
     if suf in (".npz", ".h5", ".hdf5"):
         kw = {}
+        if args.units:
+            kw["units"] = args.units  # refused unless m: these files carry their unit
     elif suf in (".csv", ".tsv", ".txt", ".asc"):
         kw["max_abs_height"] = args.max_height_mm * 1e-3
         if args.units:
             kw["units"] = args.units
+    if args.datum:
+        kw["datum"] = args.datum
     return read_road(path, **kw)
 
 
 def _info(args: argparse.Namespace) -> int:
-    from ..roads import road_summary
+    from ..roads import SUMMARY_STAGES, road_summary
 
-    road = _load(args.spec, args)
-    alpha = args.spike_alpha if args.spike_alpha and args.spike_alpha > 0 else None
-    info = road_summary(road, spike_alpha=alpha, mode=args.mode)
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+
+        # disable=None: only on a terminal, so pipes and tests see clean stderr
+        bar = tqdm(
+            total=len(SUMMARY_STAGES) + 1, desc="road info: read", unit="stage",
+            file=sys.stderr, leave=False, disable=None,
+        )  # fmt: skip
+
+    def progress(stage: str, done: int, total: int) -> None:
+        if bar is not None:
+            bar.set_description(f"road info: {stage}" if stage else "road info")
+            bar.update(done + 1 - bar.n)
+
+    try:
+        road = _load(args.spec, args)
+        alpha = args.spike_alpha if args.spike_alpha and args.spike_alpha > 0 else None
+        info = road_summary(road, spike_alpha=alpha, mode=args.mode, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
     if args.plot:
         from ..roads import road_figure_data
         from ..viz import plot_road
@@ -174,6 +209,8 @@ def _print_info(info: dict) -> None:
 
     print(f"road        {info['name']} ({info['kind']}{', periodic' if info['periodic'] else ''})")
     print(f"source      {info['provenance']}")
+    if info.get("datum_mm") is not None:
+        print(f"datum       {info['datum_mm']:+.6g} mm (the file's mean height, removed)")
     print(f"length      {f(info['length_m'], ' m')}, spacing {f(info['spacing_mm'], ' mm')}")
     if info.get("y_range_m"):
         y0, y1 = info["y_range_m"]

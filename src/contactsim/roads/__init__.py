@@ -12,14 +12,16 @@ Modules import one way, bottom to top: ``_types`` (errors, :class:`RoadLike`); `
 ``_synthesis``, ``_figure``; ``_spec``, ``_library``.
 """
 
-from ._analysis import road_summary
+from ._analysis import SUMMARY_STAGES, road_summary
 from ._curated import curated_dir, curated_names, find_curated, package_roads_dir
 from ._figure import RoadFigureData, road_figure_data
 from ._library import CURATED, build_library
 from ._mpd import MPDResult, bin_resample, mpd, mpd_test_profile, remove_spikes, road_mpd
 from ._presets import TEXTURE_PRESETS, illustrative_levels
 from ._readers import (
+    DATUMS,
     DEFAULT_MAX_GAP,
+    apply_datum,
     file_kind,
     read_asc,
     read_captif,
@@ -29,7 +31,7 @@ from ._readers import (
     road_from_samples,
 )
 from ._road import AnalyticRoad, Road, cleat, flat, sinusoid, step
-from ._spec import SPEC_HELP, parse_length, road_from_spec
+from ._spec import FILE_OPTIONS, SPEC_HELP, parse_length, road_from_spec
 from ._spectra import (
     ISO8608_CLASSES,
     ISO8608_N0,
@@ -74,6 +76,7 @@ __all__ = [
     "DEFAULT_ROAD",
     "DEFAULT_MAX_GAP",
     "SPEC_HELP",
+    "FILE_OPTIONS",
     "flat",
     "sinusoid",
     "step",
@@ -92,8 +95,11 @@ __all__ = [
     "read_captif",
     "read_captif_raw",
     "road_from_samples",
+    "apply_datum",
+    "DATUMS",
     "save_road",
     "road_summary",
+    "SUMMARY_STAGES",
     "RoadFigureData",
     "road_figure_data",
     "mpd",

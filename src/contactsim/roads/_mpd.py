@@ -181,6 +181,57 @@ def _segment_index(pos: np.ndarray, seg: float) -> np.ndarray:
     return k
 
 
+def _segment_depths(
+    x: np.ndarray,
+    xr: np.ndarray,
+    zr: np.ndarray,
+    dropout: np.ndarray,
+    spikes: np.ndarray,
+    segment_length: float,
+    need: float,
+    mode: str,
+) -> dict[str, np.ndarray]:
+    """Mean segment depth of every evaluated segment, in one pass over the samples.
+
+    ``xr``, ``zr`` (m) are the resampled, filtered trace (``spikes`` flags its samples),
+    ``x`` the raw distances (m, ``dropout`` flags its samples). Both increase, so each
+    segment is a contiguous slice found from the segment boundaries: O(n) in the trace
+    length (a boolean mask per segment over the whole trace was O(n^2): 86 % of
+    ``road info`` on a 1.5 km profile). The arithmetic per segment is the original one
+    (``np.polyfit`` slope, half-segment peaks split at ``n // 2``), so the results are
+    bit-identical. Segments with fewer than ``need`` samples are skipped. Returns arrays
+    ``msd``, ``start`` (m), ``drop``, ``spike``.
+    """
+    kr = _segment_index(xr, segment_length)
+    kraw = _segment_index(x, segment_length)
+    cut = np.flatnonzero(kr[1:] != kr[:-1]) + 1
+    lo = np.concatenate(([0], cut)).astype(np.int64)
+    hi = np.concatenate((cut, [kr.size])).astype(np.int64)
+    ks = kr[lo] if kr.size else np.zeros(0, np.int64)
+    raw_lo = np.searchsorted(kraw, ks, side="left")
+    raw_hi = np.searchsorted(kraw, ks, side="right")
+    msd, starts, dr, sr = [], [], [], []
+    for k, a, b, ra, rb in zip(ks, lo, hi, raw_lo, raw_hi, strict=True):
+        n = int(b - a)
+        if n < need - _EPS:
+            continue
+        pos, seg = xr[a:b], zr[a:b]
+        if mode == "spot":
+            p = np.polyfit(pos, seg, 1)
+            seg = seg - (p[0] * pos + p[1])
+        half = n // 2
+        msd.append(0.5 * (seg[:half].max() + seg[half:].max()) - seg.mean())
+        dr.append(float(dropout[ra:rb].mean()) if rb > ra else 0.0)
+        sr.append(float(spikes[a:b].mean()))
+        starts.append(k * segment_length)
+    return {
+        "msd": np.asarray(msd, dtype=float),
+        "start": np.asarray(starts, dtype=float),
+        "drop": np.asarray(dr, dtype=float),
+        "spike": np.asarray(sr, dtype=float),
+    }
+
+
 def mpd(
     x: Any,
     z: Any,
@@ -252,39 +303,19 @@ def mpd(
         zr = sosfiltfilt(_butter(HIGHPASS_WAVELENGTH, spacing, "highpass"), zr)
     zr = sosfiltfilt(_butter(LOWPASS_WAVELENGTH, spacing, "lowpass"), zr)
 
-    kr = _segment_index(xr, segment_length)
-    kraw = _segment_index(x, segment_length)
-    need = 0.9 * segment_length / spacing
-    msd, valid, starts, dr, sr = [], [], [], [], []
-    for k in np.unique(kr):
-        sel = kr == k
-        n = int(sel.sum())
-        if n < need - _EPS:
-            continue
-        pos, seg = xr[sel], zr[sel]
-        if mode == "spot":
-            p = np.polyfit(pos, seg, 1)
-            seg = seg - (p[0] * pos + p[1])
-        half = n // 2
-        d = 0.5 * (seg[:half].max() + seg[half:].max()) - seg.mean()
-        raw_sel = kraw == k
-        drop = float(dropout[raw_sel].mean()) if raw_sel.any() else 0.0
-        spk = float(spikes[sel].mean())
-        msd.append(d)
-        valid.append(drop <= max_dropout and spk <= max_spikes)
-        starts.append(k * segment_length)
-        dr.append(drop)
-        sr.append(spk)
-    msd_a = np.asarray(msd)
-    val = np.asarray(valid, bool)
+    seg = _segment_depths(
+        x, xr, zr, dropout, spikes, segment_length, 0.9 * segment_length / spacing, mode
+    )
+    msd_a, val = seg["msd"], seg["drop"] <= max_dropout
+    val &= seg["spike"] <= max_spikes
     m = float(msd_a[val].mean()) if val.any() else math.nan
     return MPDResult(
         mpd=m,
         msd=msd_a,
         valid=val,
-        segment_start=np.asarray(starts),
-        dropout_ratio=np.asarray(dr),
-        spike_ratio=np.asarray(sr),
+        segment_start=seg["start"],
+        dropout_ratio=seg["drop"],
+        spike_ratio=seg["spike"],
         mode=mode,
         spike_alpha=spike_alpha,
         spacing=spacing,

@@ -3,14 +3,30 @@
 Text files (CSV/TSV/whitespace ``x, z`` or ``x, y, z``, ESRI ASCII grids, CAPTIF .dat) are
 in millimetres unless told otherwise (``units=``); the package's own ``.npz``/``.h5`` files
 are in metres and say so in a ``units`` attribute.
+
+Datum rule (``datum=``): the contact engine places a loaded tyre at its static height over
+road ``z = 0``, so a profile's mean height acts as a prescribed deflection. A measured text
+profile's datum is arbitrary (the instrument's zero), so text readers default to
+``datum="mean"``: the mean height of the cleaned profile (or map) is subtracted, recorded in
+:attr:`Road.datum_m` and noted in ``provenance``. ``datum="keep"`` keeps the file's heights
+and warns (:class:`RoadWarning`) when their mean lies further from 0 than
+:data:`DATUM_WARN_STD` standard deviations (and 1 um). The package's own ``.npz``/``.h5``
+files, and text files it wrote (a ``# datum keep`` comment line), hold heights already in
+the road frame: they default to ``"keep"``, so a saved road reads back unchanged.
+
+Every reader fails with one :class:`RoadError` naming the file and what was expected.
 """
 
 from __future__ import annotations
 
+import io
 import json
+import lzma
 import math
 import re
 import warnings
+import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +47,9 @@ __all__ = [
     "DEFAULT_MAX_GAP",
     "DEFAULT_MAX_ABS_HEIGHT",
     "PLATE_THRESHOLD",
+    "apply_datum",
+    "DATUMS",
+    "DATUM_WARN_STD",
 ]
 
 #: Longest run of drop-outs (NaN) a reader interpolates linearly, m. Longer gaps are refused.
@@ -41,6 +60,16 @@ DEFAULT_MAX_ABS_HEIGHT = 0.1
 PLATE_THRESHOLD = 30.0
 #: Margin cut beyond each detected end-plate edge, mm.
 PLATE_BUFFER = 2.0
+
+#: Accepted ``datum=`` values: ``"mean"`` references the heights to their mean, ``"keep"``
+#: keeps them as the file has them.
+DATUMS = ("mean", "keep")
+#: A kept datum further from 0 than this many standard deviations of the heights (and more
+#: than :data:`_DATUM_WARN_FLOOR`) is announced by a :class:`RoadWarning`.
+DATUM_WARN_STD = 3.0
+_DATUM_WARN_FLOOR = 1e-6
+#: Mean heights below this (m, the CSV writer's 1 nm resolution) are removed without a note.
+_DATUM_NOTE_MIN = 1e-9
 
 _UNIT = {"m": 1.0, "mm": 1e-3, "um": 1e-6, "µm": 1e-6}
 #: relative spread of the sample spacing above which resampling is announced by a warning
@@ -137,6 +166,78 @@ def _check_units(z: np.ndarray, name: str, max_abs_height: float | None) -> None
         )
 
 
+def _check_datum(datum: str | None) -> str | None:
+    if datum is None or datum in DATUMS:
+        return datum
+    raise RoadError(
+        f"datum must be 'mean' (subtract the mean height) or 'keep' (the file's heights), "
+        f"got {datum!r}"
+    )
+
+
+def apply_datum(road: Road, datum: str, *, source: str = "") -> Road:
+    """Reference ``road``'s heights by the datum rule (in place; returns ``road``).
+
+    Parameters
+    ----------
+    road : Road
+        A sampled road just read from a file.
+    datum : {"mean", "keep"}
+        ``"mean"``: subtract the mean height (of the whole profile or map, m) from ``z``
+        (and from ``raw``), add it to :attr:`Road.datum_m` and note it in ``provenance``
+        (if at least 1 nm). ``"keep"``: leave the heights and warn with a
+        :class:`RoadWarning` when their mean is further from 0 than
+        :data:`DATUM_WARN_STD` standard deviations and 1 um.
+    source : str
+        Name of the file, for the warning.
+    """
+    datum = _check_datum(datum)
+    m = float(np.mean(road.z))
+    if datum == "mean":
+        road.z = road.z - m
+        if road.raw is not None:
+            road.raw = (road.raw[0], road.raw[1] - m)
+        road.datum_m = road.datum_m + m
+        if abs(m) >= _DATUM_NOTE_MIN:
+            note = (
+                f"mean height {m * 1e3:+.6g} mm removed (datum='mean'; datum='keep' keeps "
+                f"the file's heights)"
+            )
+            road.provenance = f"{road.provenance}; {note}" if road.provenance else note
+        return road
+    sd = float(np.std(road.z))
+    if abs(m) > max(DATUM_WARN_STD * sd, _DATUM_WARN_FLOOR):
+        what = f"{road.name!r}" + (f" ({source})" if source else "")
+        spread = f"{abs(m) / sd:.3g} standard deviations" if sd > 0 else "a constant height"
+        warnings.warn(
+            f"road {what}: the heights are kept (datum='keep') and their mean is "
+            f"{m * 1e3:+.4g} mm from z = 0 ({spread}); the contact engine places the loaded "
+            f"tyre over z = 0, so this offset acts as a {abs(m) * 1e3:.4g} mm prescribed "
+            f"{'deflection (more load)' if m > 0 else 'lift (less load)'}. Read it with "
+            f"datum='mean' (spec option datum=mean, CLI --datum mean) to reference the "
+            f"profile to its mean height",
+            RoadWarning,
+            stacklevel=3,
+        )
+    return road
+
+
+def _looks_like_metres(path: Path, dx: float, span: float) -> None:
+    """Refuse a text file read in the default mm whose numbers look like metres.
+
+    ``dx`` (median sample spacing) and ``span`` (peak-to-valley of the heights) are in the
+    file's numbers. Read as mm, a spacing under 1 um or a non-zero span under 10 um is no
+    road texture, while in metres they are ordinary (0.5 mm spacing, 5 mm texture).
+    """
+    if 0 < dx < 1e-3 or 0 < span < 1e-2:
+        raise RoadError(
+            f"{path}: heights look like metres: read as mm (the default for text files) "
+            f"the samples are {dx * 1e3:.3g} um apart and the heights span "
+            f"{span * 1e3:.3g} um. Pass units='m' (spec option units=m, CLI --units m), "
+            f"or a header such as 'x (m), z (m)'; units='mm' reads them as mm anyway"
+        )
+
+
 def road_from_samples(
     x: Any,
     z: Any,
@@ -171,6 +272,11 @@ def road_from_samples(
         Wrong-unit guard, m: heights further than this from the median raise.
     name, provenance, periodic, raw, meta
         Passed to :class:`Road`.
+
+    Notes
+    -----
+    The heights are kept as given; the file readers then apply the datum rule
+    (:func:`apply_datum`, module notes).
     """
     x = np.asarray(x, dtype=float).ravel()
     z = np.asarray(z, dtype=float)
@@ -276,6 +382,87 @@ def _header_units(tokens: list[str]) -> str | None:
     return None
 
 
+_DATUM_LINE = re.compile(
+    r"^[ \t]*#[ \t]*datum[ \t]+(mean|keep)\b(?:.*?\bdatum_m[ \t]+([-+0-9.eE]+))?",
+    re.IGNORECASE | re.MULTILINE,
+)
+_PERIODIC_LINE = re.compile(r"^[ \t\r\f\v]*# periodic[ \t\r\f\v]*$", re.IGNORECASE | re.MULTILINE)
+
+
+def _table_rows_slow(path: Path, text: str) -> tuple[list[str] | None, np.ndarray]:
+    """Line-by-line parse with exact messages (the fallback of :func:`_table_rows`)."""
+    header: list[str] | None = None
+    rows: list[list[float]] = []
+    for lineno, line in enumerate(text.splitlines(), 1):
+        s = line.split("#", 1)[0].strip()
+        if not s:
+            continue
+        tok = [t for t in _SPLIT.split(s)] if "," not in s else [t.strip() for t in s.split(",")]
+        try:
+            vals = [float(t) if t.strip() else math.nan for t in tok]
+        except ValueError:
+            if not rows and header is None:
+                header = tok
+                continue
+            raise RoadError(
+                f"{path}: line {lineno} is not numeric: {line.strip()[:60]!r}; expected "
+                f"x, z (or x, y, z) numbers in mm"
+            ) from None
+        rows.append(vals)
+    if not rows:
+        raise RoadError(
+            f"{path}: no numeric rows found; expected x, z (profile) or x, y, z (map) rows "
+            f"in mm, '#' comments and an optional header line"
+        )
+    ncol = {len(r) for r in rows}
+    if len(ncol) != 1:
+        raise RoadError(f"{path}: rows have different numbers of columns {sorted(ncol)}")
+    return header, np.asarray(rows, dtype=float)
+
+
+def _table_rows(path: Path, text: str) -> tuple[list[str] | None, np.ndarray]:
+    """Header tokens (or None) and the (rows, columns) numbers of a text table.
+
+    The common case (one delimiter throughout, no empty fields) is parsed by
+    ``np.loadtxt`` in C; anything it refuses goes through the line-by-line parser, which
+    gives the same numbers and the exact message (line number, column counts).
+    """
+    header: list[str] | None = None
+    start = 0
+    first = None
+    for m in re.finditer(r"[^\n]*(?:\n|$)", text):
+        line = m.group(0)
+        if not line:
+            break
+        s = line.split("#", 1)[0].strip()
+        if s:
+            tok = (
+                [t for t in _SPLIT.split(s)] if "," not in s else [t.strip() for t in s.split(",")]
+            )
+            try:
+                [float(t) for t in tok]
+            except ValueError:
+                if header is not None:
+                    return _table_rows_slow(path, text)  # two non-numeric lines: exact message
+                header = tok
+                start = m.end()
+                continue
+            first = s
+            break
+    if first is None:
+        return _table_rows_slow(path, text)
+    delim = "," if "," in first else (None if ";" not in first else ";")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # e.g. "input contained no data": take the slow path
+            data = np.loadtxt(
+                io.StringIO(text[start:]), delimiter=delim, comments="#", ndmin=2, dtype=float
+            )
+    except (ValueError, UserWarning):
+        return _table_rows_slow(path, text)
+    return header, data
+
+
 def read_table(
     path: str | Path,
     *,
@@ -283,6 +470,7 @@ def read_table(
     max_gap: float = DEFAULT_MAX_GAP,
     max_abs_height: float | None = DEFAULT_MAX_ABS_HEIGHT,
     name: str | None = None,
+    datum: str | None = None,
 ) -> Road:
     """Read a CSV/TSV/whitespace table of ``x, z`` (profile) or ``x, y, z`` (map) rows.
 
@@ -290,76 +478,79 @@ def read_table(
     ----------
     path : path
         Text file; ``#`` starts a comment; a non-numeric first line is a header; empty
-        fields and ``nan`` are drop-outs.
+        fields and ``nan`` are drop-outs. A ``# periodic`` line declares the profile
+        periodic; a ``# datum keep`` line (written by :func:`save_road`) makes ``keep``
+        the default datum.
     units : {"mm", "m", "um"}, optional
         Unit of every column. Default: from a header such as ``x_mm,z_mm`` or
-        ``x (m), z (m)``, else mm.
+        ``x (m), z (m)``, else mm; a file read in that default mm whose numbers look like
+        metres (spacing under 1 um, or heights spanning under 10 um) is refused with a
+        :class:`RoadError` that says to pass ``units='m'``.
     max_gap, max_abs_height
         See :func:`road_from_samples` (m).
     name : str, optional
         Road name; default the file stem.
+    datum : {"mean", "keep"}, optional
+        Height reference (module notes): ``"mean"`` (the default) subtracts the mean
+        height and records it in :attr:`Road.datum_m`; ``"keep"`` keeps the file's
+        heights (warning if their mean is far from 0).
     """
     path = Path(path)
     name = name or path.stem
-    header: list[str] | None = None
-    rows: list[list[float]] = []
-    periodic = False
+    datum = _check_datum(datum)
     with _open_text(path, "utf-8-sig") as fh:
-        for lineno, line in enumerate(fh, 1):
-            if line.strip().lower() == "# periodic":
-                periodic = True
-            s = line.split("#", 1)[0].strip()
-            if not s:
-                continue
-            tok = (
-                [t for t in _SPLIT.split(s)] if "," not in s else [t.strip() for t in s.split(",")]
-            )
-            try:
-                vals = [float(t) if t.strip() else math.nan for t in tok]
-            except ValueError:
-                if not rows and header is None:
-                    header = tok
-                    continue
-                raise RoadError(
-                    f"{path}: line {lineno} is not numeric: {line.strip()[:60]!r}"
-                ) from None
-            rows.append(vals)
-    if not rows:
-        raise RoadError(f"{path}: no numeric rows found")
-    ncol = {len(r) for r in rows}
-    if len(ncol) != 1:
-        raise RoadError(f"{path}: rows have different numbers of columns {sorted(ncol)}")
-    nc = ncol.pop()
+        text = fh.read()
+    periodic = _PERIODIC_LINE.search(text) is not None
+    mark = _DATUM_LINE.search(text)
+    if datum is None:
+        datum = mark.group(1).lower() if mark else "mean"
+    datum0 = float(mark.group(2)) if mark and mark.group(2) else 0.0
+    header, data = _table_rows(path, text)
+    nc = data.shape[1]
     if nc not in (2, 3):
         raise RoadError(
             f"{path}: expected 2 columns (x, z) or 3 (x, y, z) in mm, got {nc}; for CAPTIF "
             f"profilometer files use the .dat reader"
         )
+    hinted = _header_units(header) if header else None
+    if units is None and hinted is None:
+        xc = data[:, 0][np.isfinite(data[:, 0])]
+        if nc == 3:  # a map's rows come in any order: its distinct x positions
+            xc = np.unique(xc)
+        steps = np.abs(np.diff(xc))
+        steps = steps[steps > 0]
+        zf = data[:, -1][np.isfinite(data[:, -1])]
+        dx = float(np.median(steps)) if steps.size else 0.0
+        _looks_like_metres(path, dx, float(np.ptp(zf)) if zf.size else 0.0)
     if units is None:
-        units = (_header_units(header) if header else None) or "mm"
+        units = hinted or "mm"
     f = _unit_factor(units)
-    data = np.asarray(rows, dtype=float) * f
+    data = data * f
     prov = f"read from {path.name} ({units})"
     if nc == 2:
-        return road_from_samples(
+        road = road_from_samples(
             data[:, 0], data[:, 1], max_gap=max_gap, max_abs_height=max_abs_height,
             name=name, provenance=prov, periodic=periodic,
         )  # fmt: skip
-    x, y, z = data.T
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-        raise RoadError(f"{path}: x or y column holds NaN")
-    ux, ix = np.unique(x, return_inverse=True)
-    uy, iy = np.unique(y, return_inverse=True)
-    if ux.size * uy.size != x.size:
-        raise RoadError(
-            f"{path}: (x, y, z) rows do not form a full grid: {ux.size} x positions times "
-            f"{uy.size} y positions != {x.size} rows; give every (x, y) once (NaN for gaps)"
-        )
-    grid = np.full((uy.size, ux.size), np.nan)
-    grid[iy, ix] = z
-    if np.any(np.isnan(grid)) and np.count_nonzero(~np.isnan(z)) == z.size:
-        raise RoadError(f"{path}: duplicated (x, y) pairs in the grid")
-    return _grid_road(ux, uy, grid, name, prov, max_gap, max_abs_height, periodic)
+    else:
+        x, y, z = data.T
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            raise RoadError(f"{path}: x or y column holds NaN")
+        ux, ix = np.unique(x, return_inverse=True)
+        uy, iy = np.unique(y, return_inverse=True)
+        if ux.size * uy.size != x.size:
+            raise RoadError(
+                f"{path}: (x, y, z) rows do not form a full grid: {ux.size} x positions "
+                f"times {uy.size} y positions != {x.size} rows; give every (x, y) once (NaN "
+                f"for gaps)"
+            )
+        grid = np.full((uy.size, ux.size), np.nan)
+        grid[iy, ix] = z
+        if np.any(np.isnan(grid)) and np.count_nonzero(~np.isnan(z)) == z.size:
+            raise RoadError(f"{path}: duplicated (x, y) pairs in the grid")
+        road = _grid_road(ux, uy, grid, name, prov, max_gap, max_abs_height, periodic)
+    road.datum_m = datum0
+    return apply_datum(road, datum, source=path.name)
 
 
 def _grid_road(x, y, grid, name, prov, max_gap, max_abs_height, periodic=False) -> Road:
@@ -392,20 +583,25 @@ def _grid_road(x, y, grid, name, prov, max_gap, max_abs_height, periodic=False) 
 def read_asc(
     path: str | Path,
     *,
-    units: str = "mm",
+    units: str | None = None,
     max_gap: float = DEFAULT_MAX_GAP,
     max_abs_height: float | None = DEFAULT_MAX_ABS_HEIGHT,
     name: str | None = None,
+    datum: str = "mean",
 ) -> Road:
     """Read an ESRI ASCII grid (``.asc``) as a 2D map: columns along ``xi``, rows lateral.
 
     Header keys ``ncols, nrows, xllcorner|xllcenter, yllcorner|yllcenter, cellsize``
     (or ``dx``/``dy``) and optional ``NODATA_value`` (drop-outs). The first data row is the
-    largest ``y``. ``units`` (default mm) applies to the coordinates and heights.
+    largest ``y``. ``units`` (default mm) applies to the coordinates and heights; in that
+    default a grid whose numbers look like metres is refused (as :func:`read_table`).
+    ``datum``: ``"mean"`` (default) subtracts the map's mean height (recorded in
+    :attr:`Road.datum_m`), ``"keep"`` keeps the file's heights (module notes).
     """
     path = Path(path)
     name = name or path.stem
-    f = _unit_factor(units)
+    _check_datum(datum)
+    f = _unit_factor(units or "mm")
     head: dict[str, float] = {}
     with _open_text(path) as fh:
         lines = fh.read().splitlines()
@@ -422,11 +618,16 @@ def read_asc(
             break
     for key in ("ncols", "nrows"):
         if key not in head:
-            raise RoadError(f"{path}: ESRI ASCII header lacks {key!r}")
+            raise RoadError(
+                f"{path}: ESRI ASCII header lacks {key!r}; expected 'ncols N', 'nrows N', "
+                f"'cellsize D' lines, then the grid"
+            )
     nx, ny = int(head["ncols"]), int(head["nrows"])
+    if nx < 1 or ny < 1:
+        raise RoadError(f"{path}: ncols and nrows must be positive, got {nx} and {ny}")
     dx = head.get("cellsize", head.get("dx"))
     dyy = head.get("cellsize", head.get("dy"))
-    if dx is None or dyy is None or dx <= 0 or dyy <= 0:
+    if dx is None or dyy is None or not (0 < dx < math.inf and 0 < dyy < math.inf):
         raise RoadError(f"{path}: header needs a positive cellsize (or dx and dy)")
     try:
         vals = np.array(" ".join(lines[i:]).split(), dtype=float)
@@ -438,14 +639,19 @@ def read_asc(
     nodata = head.get("nodata_value")
     if nodata is not None:
         grid[grid == nodata] = np.nan
+    if units is None:
+        zf = grid[np.isfinite(grid)]
+        _looks_like_metres(path, float(dx), float(np.ptp(zf)) if zf.size else 0.0)
+        units = "mm"
     xc = head.get("xllcenter", head.get("xllcorner", 0.0) + 0.5 * dx)
     yc = head.get("yllcenter", head.get("yllcorner", 0.0) + 0.5 * dyy)
     x = (xc + dx * np.arange(nx)) * f
     y = (yc + dyy * np.arange(ny)) * f
-    return _grid_road(
+    road = _grid_road(
         x, y, grid * f, name, f"read from {path.name} (ESRI ASCII grid, {units})", max_gap,
         max_abs_height,
     )  # fmt: skip
+    return apply_datum(road, datum, source=path.name)
 
 
 # --------------------------------------------------------------------------- CAPTIF .dat
@@ -487,7 +693,10 @@ def read_captif_raw(path: str | Path) -> tuple[dict, np.ndarray, np.ndarray]:
                 raise RoadError(f"{path}: unreadable data row {line.strip()[:60]!r}") from None
             continue  # the column header line
     if len(rows) < 10:
-        raise RoadError(f"{path}: only {len(rows)} data rows")
+        raise RoadError(
+            f"{path}: only {len(rows)} data rows; expected a CAPTIF profilometer trace "
+            f"(point, distance mm, height mm per row after '*****DATA*****')"
+        )
     data = np.asarray(rows)
     order = np.argsort(data[:, 0], kind="stable")
     meta["rows_out_of_order"] = str(int(np.sum(np.diff(data[:, 0]) < 0)))
@@ -535,6 +744,7 @@ def read_captif(
     spike_alpha: float | None = 6.0,
     max_gap: float = DEFAULT_MAX_GAP,
     name: str | None = None,
+    datum: str = "mean",
 ) -> Road:
     """Read and clean a CAPTIF profilometer ``.dat`` file into a 1D :class:`Road`.
 
@@ -557,6 +767,10 @@ def read_captif(
         Longest drop-out run interpolated, m.
     name : str, optional
         Road name; default the file stem.
+    datum : {"mean", "keep"}
+        ``"mean"`` (default) subtracts the mean height of the cleaned trace (recorded in
+        :attr:`Road.datum_m`; ``raw`` is shifted with it), ``"keep"`` keeps the
+        profilometer's zero (module notes).
 
     Notes
     -----
@@ -567,6 +781,7 @@ def read_captif(
 
     path = Path(path)
     name = name or path.stem
+    _check_datum(datum)
     meta, x_mm, z_mm = read_captif_raw(path)
     x_mm, z_mm, pinfo = captif_trim(x_mm, z_mm)
     name = name.removesuffix(".dat")
@@ -590,79 +805,190 @@ def read_captif(
             z, nspk = remove_spikes(z, spacing, spike_alpha)
             note.append(f"{nspk} spike point(s) removed (alpha {spike_alpha:g})")
     meta = {**meta, **{k: v for k, v in pinfo.items() if v is not None}}
-    return road_from_samples(
+    road = road_from_samples(
         x, z, max_gap=max_gap, name=name, provenance="; ".join(note), raw=raw, meta=meta
     )
+    return apply_datum(road, datum, source=path.name)
 
 
 # --------------------------------------------------------------------------- npz / h5
-def _from_arrays(d: dict, name: str, path: Path) -> Road:
-    units = str(d.get("units", "m"))
+_PACKAGE_FILE = (
+    "a road written by contactsim (Road.save, contactsim road make): a 'z' array (heights, "
+    "m) with 'spacing' (m) or an 'x' array"
+)
+#: What each kind of road file should hold, for the messages of :func:`read_road`.
+_EXPECTED = {
+    ".csv": "x, z (profile) or x, y, z (map) rows in mm",
+    ".tsv": "x, z (profile) or x, y, z (map) rows in mm",
+    ".txt": "x, z (profile) or x, y, z (map) rows in mm, or a CAPTIF trace",
+    ".asc": "an ESRI ASCII grid (ncols, nrows, cellsize header, then heights in mm)",
+    ".dat": "a CAPTIF profilometer file ('*****DATA*****', then distance and height in mm)",
+    ".npz": _PACKAGE_FILE,
+    ".h5": _PACKAGE_FILE,
+    ".hdf5": _PACKAGE_FILE,
+}
+
+
+def _scalar(d: dict, key: str, path: Path, default: Any = None) -> Any:
+    v = d.get(key, default)
+    if isinstance(v, np.ndarray):
+        if v.size != 1:
+            raise RoadError(f"{path}: {key!r} must be one value, got an array of shape {v.shape}")
+        v = v.reshape(()).item()
+    return v.decode(errors="replace") if isinstance(v, bytes) else v
+
+
+def _number(d: dict, key: str, path: Path, default: float | None = None) -> float:
+    v = _scalar(d, key, path, default)
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        raise RoadError(f"{path}: {key!r} must be a number (m), got {v!r:.40}") from None
+
+
+def _array(d: dict, key: str, path: Path) -> np.ndarray:
+    try:
+        return np.asarray(d[key], dtype=float)
+    except (TypeError, ValueError):
+        raise RoadError(f"{path}: {key!r} must be a numeric array, got {d[key]!r:.40}") from None
+
+
+def _from_arrays(d: dict, name: str, path: Path, datum: str | None) -> Road:
+    units = str(_scalar(d, "units", path, "m"))
     f = _unit_factor(units)
-    prov = str(d.get("provenance", f"read from {path.name}"))
-    nm = str(d.get("name", name))
-    periodic = bool(d.get("periodic", False))
+    prov = str(_scalar(d, "provenance", path, f"read from {path.name}"))
+    nm = str(_scalar(d, "name", path, name))
+    periodic = bool(_scalar(d, "periodic", path, False))
     meta = {}
     if "meta" in d:
         try:
-            meta = json.loads(str(d["meta"]))
+            meta = json.loads(str(_scalar(d, "meta", path)))
         except ValueError:
             meta = {}
+        if not isinstance(meta, dict):
+            meta = {}
     if "z" not in d:
-        raise RoadError(f"{path}: no 'z' array (heights); found {sorted(d)}")
-    z = np.asarray(d["z"], dtype=float) * f
-    y = np.asarray(d["y"], dtype=float) * f if "y" in d else None
+        raise RoadError(
+            f"{path}: no 'z' array (heights); found {sorted(d)}; expected {_PACKAGE_FILE}"
+        )
+    z = _array(d, "z", path) * f
+    y = _array(d, "y", path) * f if "y" in d else None
     if "spacing" in d:
-        return Road(
-            z, float(d["spacing"]) * f, x0=float(d.get("x0", 0.0)) * f, y=y, name=nm,
-            provenance=prov, periodic=periodic, meta=meta,
+        road = Road(
+            z, _number(d, "spacing", path) * f, x0=_number(d, "x0", path, 0.0) * f, y=y,
+            name=nm, provenance=prov, periodic=periodic, meta=meta,
         )  # fmt: skip
-    if "x" in d:
-        return road_from_samples(
-            np.asarray(d["x"], dtype=float) * f, z, y=y, name=nm, provenance=prov,
-            periodic=periodic, meta=meta,
+    elif "x" in d:
+        road = road_from_samples(
+            _array(d, "x", path) * f, z, y=y, name=nm, provenance=prov, periodic=periodic,
+            meta=meta,
         )  # fmt: skip
-    raise RoadError(f"{path}: needs 'spacing' (m) or an 'x' array next to 'z'")
+    else:
+        raise RoadError(f"{path}: needs 'spacing' (m) or an 'x' array next to 'z'")
+    road.datum_m = _number(d, "datum_m", path, 0.0) * f
+    return apply_datum(road, datum or "keep", source=path.name)
 
 
-def _read_npz(path: Path, name: str) -> Road:
+def _read_npz(path: Path, name: str, datum: str | None = None) -> Road:
+    if not zipfile.is_zipfile(path):
+        raise RoadError(f"{path}: not an .npz archive (no zip signature); expected {_PACKAGE_FILE}")
     with np.load(path, allow_pickle=False) as f:
         d = {}
         for k in f.files:
             a = f[k]  # each access decompresses the member again: read it once
             d[k] = a if a.ndim else a[()]
     if "z_um" in d:  # compact int16 micrometre storage of the curated maps
-        d["z"] = np.asarray(d.pop("z_um"), dtype=float) * 1e-6
-    return _from_arrays(d, name, path)
+        d["z"] = _array(d, "z_um", path) * 1e-6
+        del d["z_um"]
+    return _from_arrays(d, name, path, datum)
 
 
-def _read_h5(path: Path, name: str) -> Road:
+def _read_h5(path: Path, name: str, datum: str | None = None) -> Road:
     import h5py
 
+    if not h5py.is_hdf5(path):
+        raise RoadError(f"{path}: not an HDF5 file (no HDF5 signature); expected {_PACKAGE_FILE}")
     with h5py.File(path, "r") as f:
         grp = f["road"] if "road" in f else f
+        if not isinstance(grp, h5py.Group):
+            raise RoadError(f"{path}: 'road' is not a group; expected {_PACKAGE_FILE}")
         d: dict[str, Any] = {k: grp[k][()] for k in grp.keys() if isinstance(grp[k], h5py.Dataset)}
         for k, v in grp.attrs.items():
-            d[k] = v.decode() if isinstance(v, bytes) else v
+            d[k] = v.decode(errors="replace") if isinstance(v, bytes) else v
     if "z_um" in d:
-        d["z"] = np.asarray(d.pop("z_um"), dtype=float) * 1e-6
-    return _from_arrays(d, name, path)
+        d["z"] = _array(d, "z_um", path) * 1e-6
+        del d["z_um"]
+    return _from_arrays(d, name, path, datum)
 
 
 # --------------------------------------------------------------------------- dispatch
-def read_road(path: str | Path, **kw: Any) -> Road:
+#: Exceptions of the parsing libraries that mean "this file is not what it claims to be".
+_UNREADABLE = (
+    OSError,
+    EOFError,
+    KeyError,
+    IndexError,
+    TypeError,
+    ValueError,
+    UnicodeError,
+    zipfile.BadZipFile,
+    lzma.LZMAError,
+    zlib.error,
+)
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def read_road(path: str | Path, *, datum: str | None = None, **kw: Any) -> Road:
     """Read a road file, choosing the reader by extension (see :data:`SPEC_HELP`).
 
     ``.csv/.tsv/.txt`` -> :func:`read_table` (a ``.txt`` holding ``*****DATA*****`` is
     read as CAPTIF), ``.asc`` -> :func:`read_asc`, ``.dat`` -> :func:`read_captif`,
     ``.npz``/``.h5``/``.hdf5`` -> the package's own format. Text files may be compressed
     (``.gz``, ``.xz``, ``.bz2``). Keyword arguments go to the reader.
+
+    Parameters
+    ----------
+    path : path
+        The road file.
+    datum : {"mean", "keep"}, optional
+        Height reference (module notes). Default: ``"mean"`` for measured text files
+        (CSV/TSV/TXT, .asc, CAPTIF; unless the file says ``# datum keep``), ``"keep"`` for
+        the package's ``.npz``/``.h5``.
+    **kw
+        Reader options (``units``, ``max_gap``, ``max_abs_height``, ``name``; CAPTIF
+        files take ``spacing``, ``spike_alpha``, ``max_gap``, ``name``). The package's
+        binary files carry their unit: ``units`` is refused for them.
+
+    Raises
+    ------
+    RoadError
+        One line naming the file and what was expected, for a missing, empty, truncated,
+        garbage or inconsistent file.
     """
     path = Path(path)
     if not path.is_file():
         raise RoadError(f"road file not found: {path}")
+    datum = _check_datum(datum)
     suf = file_kind(path)
+    if suf not in _EXPECTED:
+        raise RoadError(
+            f"unknown road file type {suf!r} ({path}); use .csv/.tsv/.txt (x,z or x,y,z in "
+            f"mm), .asc, .npz, .h5 or a CAPTIF .dat"
+        )
+    expect = _EXPECTED[suf]
+    unknown = sorted(set(kw) - {"units", "max_gap", "max_abs_height", "name", "spacing",
+                                "spike_alpha"})  # fmt: skip
+    if unknown:
+        raise TypeError(f"read_road() got unexpected keyword argument(s) {unknown}")
+    text_kw = {k: v for k, v in kw.items() if k in ("units", "max_gap", "max_abs_height", "name")}
+    if path.stat().st_size == 0:
+        raise RoadError(f"{path}: the file is empty; expected {expect}")
     captif_kw = {k: v for k, v in kw.items() if k in ("spacing", "spike_alpha", "max_gap", "name")}
+    if datum is not None:
+        captif_kw["datum"] = datum
     try:
         if suf == ".dat":
             return read_captif(path, **captif_kw)
@@ -671,16 +997,24 @@ def read_road(path: str | Path, **kw: Any) -> Road:
                 head = fh.read(4096)
             if "*****DATA*****" in head:
                 return read_captif(path, **captif_kw)
-            return read_table(path, **kw)
+            return read_table(path, datum=datum, **text_kw)
         if suf == ".asc":
-            return read_asc(path, **kw)
+            return read_asc(path, datum=datum or "mean", **text_kw)
+        if kw.get("units") not in (None, "m"):
+            raise RoadError(
+                f"{path}: a {suf} road file carries its unit (m); units={kw['units']!r} "
+                f"applies to text files only"
+            )
         if suf == ".npz":
-            return _read_npz(path, path.stem)
-        if suf in (".h5", ".hdf5"):
-            return _read_h5(path, path.stem)
-    except (OSError, KeyError, UnicodeError, EOFError) as exc:
-        raise RoadError(f"cannot read road file {path}: {exc}") from None
-    raise RoadError(
-        f"unknown road file type {suf!r} ({path}); use .csv/.tsv/.txt (x,z or x,y,z in mm), "
-        f".asc, .npz, .h5 or a CAPTIF .dat"
-    )
+            return _read_npz(path, kw.get("name") or path.stem, datum)
+        return _read_h5(path, kw.get("name") or path.stem, datum)
+    except RoadError as exc:
+        msg = _one_line(exc)
+        if str(path) not in msg:
+            msg = f"{path}: {msg}"
+        raise RoadError(msg) from None
+    except _UNREADABLE as exc:
+        raise RoadError(
+            f"cannot read road file {path}: {_one_line(exc) or type(exc).__name__}; expected "
+            f"{expect}"
+        ) from None

@@ -72,11 +72,22 @@ class Road:
         for ISO 13473-1 drop-out statistics in :func:`contactsim.roads.mpd`.
     meta : dict, optional
         Extra metadata (file header fields, synthesis parameters), JSON-serialisable.
+    datum_m : float
+        Height, in the frame of the data the road came from, of this road's ``z = 0``, m:
+        the source heights are ``z + datum_m``. The file readers reference measured text
+        profiles to their mean height and record it here (``datum="mean"``, their
+        default); 0 when the heights are kept as given (roads built in code, analytic,
+        synthesised and curated roads, ``datum="keep"``).
 
     Notes
     -----
     Interpolation: linear in ``xi`` for profiles, bilinear for maps. Requests outside the
     data raise :class:`RoadError` naming the extent, unless the road is periodic.
+
+    Datum: the contact engine places a loaded tyre at its static height over ``z = 0``,
+    so the mean height of ``z`` (:attr:`mean_height`) acts as a prescribed deflection.
+    Analytic and synthesised roads are referenced to ``z = 0`` by construction (zero-mean
+    random profiles; flat road, sines, steps and cleats from 0).
     """
 
     is_analytic = False
@@ -93,6 +104,7 @@ class Road:
         periodic: bool = False,
         raw: tuple[np.ndarray, np.ndarray] | None = None,
         meta: dict | None = None,
+        datum_m: float = 0.0,
     ) -> None:
         z = _as_float_array("z", z)
         if z.ndim not in (1, 2):
@@ -110,6 +122,8 @@ class Road:
             raise RoadError(f"spacing must be a finite positive length in m, got {spacing}")
         if not math.isfinite(float(x0)):
             raise RoadError(f"x0 must be finite (m), got {x0}")
+        if not math.isfinite(float(datum_m)):
+            raise RoadError(f"datum_m must be finite (m), got {datum_m}")
         nx = z.shape[-1]
         if nx < 2:
             raise RoadError(f"road {name!r} needs at least 2 samples along xi, got {nx}")
@@ -137,6 +151,7 @@ class Road:
         self.periodic = bool(periodic)
         self.raw = raw
         self.meta = dict(meta or {})
+        self.datum_m = float(datum_m)
 
     # ----------------------------------------------------------------- geometry
     @property
@@ -153,6 +168,11 @@ class Road:
     def x(self) -> np.ndarray:
         """Road coordinates of the samples, m."""
         return self.x0 + self.spacing * np.arange(self.nx)
+
+    @property
+    def mean_height(self) -> float:
+        """Mean of the heights ``z``, m: the level a tyre placed over ``z = 0`` sees."""
+        return float(np.mean(self.z))
 
     @property
     def length(self) -> float:
@@ -341,6 +361,7 @@ class Road:
                 periodic=True,
                 raw=self.raw,
                 meta={**self.meta, "extended": note},
+                datum_m=self.datum_m,
             )
         n = self.nx
         need = int(math.ceil(length / self.spacing - 1e-9)) + 1
@@ -373,6 +394,7 @@ class Road:
             provenance=prov,
             periodic=False,
             meta={**self.meta, "extended": note},
+            datum_m=self.datum_m,
         )
 
     def resampled(self, spacing: float, method: str = "linear") -> Road:
@@ -427,6 +449,7 @@ class Road:
             provenance=f"{self.provenance}; resampled ({method}) to {spacing * 1e3:.6g} mm",
             periodic=self.periodic,
             meta=self.meta,
+            datum_m=self.datum_m,
         )
 
     # ----------------------------------------------------------------- info / io
@@ -491,6 +514,7 @@ class AnalyticRoad(Road):
         self.periodic = False
         self.raw = None
         self.z = np.zeros(0)
+        self.datum_m = 0.0
 
     @property
     def is_2d(self) -> bool:
@@ -507,6 +531,11 @@ class AnalyticRoad(Road):
     @property
     def data_range(self) -> tuple[float, float]:
         return (-math.inf, math.inf)
+
+    @property
+    def mean_height(self) -> float:
+        """NaN: an unbounded analytic road has no sample mean (it is referenced to z = 0)."""
+        return math.nan
 
     def height(self, xi: Any, y: Any = None) -> np.ndarray:
         """Road height at ``xi`` (m), m; ``y`` (m) only sets the broadcast shape."""

@@ -14,16 +14,22 @@ from ._road import Road, cleat, flat, sinusoid, step
 from ._synthesis import iso8608_road, texture_road
 from ._types import RoadError
 
-__all__ = ["road_from_spec", "parse_length", "SPEC_HELP"]
+__all__ = ["road_from_spec", "parse_length", "SPEC_HELP", "FILE_OPTIONS"]
 
 SPEC_HELP = (
     "road spec: 'flat'; 'sine:amp=0.5mm,wl=10mm'; 'step:h=5mm,x=0.2m'; "
     "'cleat:h=10mm,w=20mm,x=0.2m'; 'iso8608:class=C,length=100m,seed=1[,dx=10mm]'; "
     "'texture:preset=sma-0-11,length=11m,seed=1[,mpd=1.1mm]'; a file (.csv/.tsv/.txt "
     "x,z or x,y,z in mm; .asc grid in mm; .npz/.h5 in m; CAPTIF .dat); or a curated name "
-    "(contactsim road list; e.g. 'dac-0-11', 'roads/captif-chipseal'). Lengths take mm, m or um; "
-    "a bare number is mm, except a road's length=, which needs its unit."
+    "(contactsim road list; e.g. 'dac-0-11', 'roads/captif-chipseal'). A file or curated name "
+    "takes options after a colon: 'FILE:datum=keep,units=m,max_gap=20mm,max_height=0.5m' "
+    "(datum=mean, the default for text files, subtracts the mean height; datum=keep keeps "
+    "the file's heights). Lengths take mm, m or um; a bare number is mm, except a road's "
+    "length=, which needs its unit."
 )
+
+#: Options a file or curated-name spec accepts after a colon (``FILE:key=value,...``).
+FILE_OPTIONS = ("datum", "units", "max_gap", "max_height")
 
 _UNITS = {"mm": 1e-3, "m": 1.0, "um": 1e-6, "µm": 1e-6, "cm": 1e-2, "km": 1e3}
 _NUM = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([a-zµ]*)\s*$")
@@ -92,6 +98,29 @@ def _need(kind: str, p: dict[str, str], *keys: str) -> None:
         raise RoadError(f"{kind} spec is missing {', '.join(missing)}. {SPEC_HELP}")
 
 
+def _file_options(head: str, body: str) -> dict:
+    """Reader keywords from the ``key=value`` options of a file spec."""
+    allowed = {k: k for k in FILE_OPTIONS} | {"unit": "units", "max_abs_height": "max_height"}
+    p = _params(f"road file {head!r}", body, allowed)
+    kw: dict = {}
+    if "datum" in p:
+        if p["datum"].lower() not in ("mean", "keep"):
+            raise RoadError(
+                f"road file {head!r}: datum must be 'mean' (subtract the mean height) or "
+                f"'keep' (the file's heights), got {p['datum']!r}"
+            )
+        kw["datum"] = p["datum"].lower()
+    if "units" in p:
+        if p["units"] not in ("mm", "m", "um"):
+            raise RoadError(f"road file {head!r}: units must be mm, m or um, got {p['units']!r}")
+        kw["units"] = p["units"]
+    if "max_gap" in p:
+        kw["max_gap"] = parse_length(p["max_gap"], "max_gap")
+    if "max_height" in p:
+        kw["max_abs_height"] = parse_length(p["max_height"], "max_height")
+    return kw
+
+
 def road_from_spec(spec: str | Road) -> Road:
     """Build a :class:`Road` from a specification string.
 
@@ -100,7 +129,9 @@ def road_from_spec(spec: str | Road) -> Road:
     spec : str or Road
         See :data:`SPEC_HELP`: ``flat``; ``sine:amp=,wl=``; ``step:h=,x=``;
         ``cleat:h=,w=,x=``; ``iso8608:class=,length=,seed=``; ``texture:preset=,...``;
-        a file path; a curated name. Lengths take mm, m or um (bare numbers: mm).
+        a file path or a curated name, optionally followed by ``:`` and reader options
+        (:data:`FILE_OPTIONS`: ``datum=mean|keep``, ``units=mm|m|um``, ``max_gap=``,
+        ``max_height=``). Lengths take mm, m or um (bare numbers: mm).
         A :class:`Road` is returned unchanged.
 
     Returns
@@ -186,6 +217,13 @@ def road_from_spec(spec: str | Road) -> Road:
     cur = find_curated(text)
     if cur is not None:
         return read_road(cur)
+    head, sep, opts = text.rpartition(":")
+    if sep and "=" in opts and head:
+        target = Path(head) if Path(head).is_file() else find_curated(head)
+        if target is not None:
+            return read_road(target, **_file_options(head, opts))
+        if Path(head).suffix.lower() in _SUFFIXES:
+            raise RoadError(f"road file not found: {head!r} (looked relative to {Path.cwd()})")
     if path.suffix.lower() in _SUFFIXES or "/" in text and not text.startswith("roads/"):
         raise RoadError(f"road file not found: {text!r} (looked relative to {Path.cwd()})")
     known = ", ".join(curated_names()) or "(none found: no ./roads and no package data)"

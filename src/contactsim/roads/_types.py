@@ -44,6 +44,8 @@ class RoadLike(Protocol):
         ``(x, z)`` as measured (m, NaN at drop-outs).
     meta : dict
         Extra metadata (an analytic road also has ``params``, its defining values, SI).
+    datum_m : float
+        Height of the road's ``z = 0`` in the frame of its source data, m (0 if kept).
     nx : int
         Number of longitudinal samples.
     x : numpy.ndarray
@@ -65,6 +67,7 @@ class RoadLike(Protocol):
     periodic: bool
     raw: tuple[np.ndarray, np.ndarray] | None
     meta: dict
+    datum_m: float
     is_analytic: bool
 
     @property

@@ -22,7 +22,9 @@ def save_road(road: RoadLike, path: str | Path, *, compact: bool = False) -> Pat
     """Write a sampled road to ``.npz``, ``.h5``/``.hdf5`` (m) or ``.csv``/``.tsv`` (mm).
 
     Binary files: heights in m (``units='m'``), ``spacing``/``x0``/``y`` in m, ``name``,
-    ``provenance``, ``periodic`` and ``meta`` (JSON). ``compact=True`` stores heights as
+    ``provenance``, ``periodic``, ``meta`` (JSON) and, if not 0, ``datum_m`` (m). Text
+    files get a ``# datum keep (datum_m ...)`` line, so the readers keep the heights as
+    written. ``compact=True`` stores heights as
     int16 micrometres (``z_um``; range +-32 mm, 1 um resolution), for the curated files.
     """
     if road.is_analytic:
@@ -37,6 +39,9 @@ def save_road(road: RoadLike, path: str | Path, *, compact: bool = False) -> Pat
         "periodic": road.periodic,
         "meta": json.dumps(road.meta, default=str),
     }
+    datum_m = float(getattr(road, "datum_m", 0.0))
+    if datum_m:  # only when a datum was removed: files of roads built in code stay as before
+        d["datum_m"] = datum_m
     if compact:
         zu = np.round(road.z * 1e6)
         if np.max(np.abs(zu)) > 32767:
@@ -66,6 +71,7 @@ def save_road(road: RoadLike, path: str | Path, *, compact: bool = False) -> Pat
         note = " ".join(f"{road.name}: {road.provenance}".splitlines())  # one comment line
         head = f"# {note}\n"
         head += "# periodic\n" if road.periodic else ""
+        head += f"# datum keep (datum_m {datum_m:.9g} m)\n"
         if road.y is None:
             data = np.column_stack([x, road.z * 1e3])
             cols = ["x_mm", "z_mm"]

@@ -32,6 +32,11 @@ _ARRAYS = (
     "section",
 )
 _SCALARS = ("road_z", "rolling_radius", "load_N", "pressure_Pa", "name", "provenance")
+#: Datasets a model file must hold (the fields without a default).
+_REQUIRED = (
+    "omega", "G1", "S2", "E", "node_ids", "phi", "positions", "positions_ref", "theta_ref",
+    "section", "contact_nodes",
+)  # fmt: skip
 
 
 @dataclass(eq=False)
@@ -256,18 +261,33 @@ class RollingModel:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> RollingModel:
-        """Read a model written by :meth:`save`."""
+        """Read a model written by :meth:`save`.
+
+        Raises
+        ------
+        FileNotFoundError
+            If ``path`` does not exist.
+        BasisError
+            One line naming the file, for an empty, truncated, garbage or inconsistent
+            file, or an HDF5 file holding something else (e.g. a ModalBasis).
+        """
         import h5py
+
+        from ..basis import UNREADABLE_ERRORS, check_file_signature
 
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"rolling model file {str(path)!r} does not exist")
+        expected = "a RollingModel written by RollingModel.save (contactsim build-tyre)"
         try:
+            check_file_signature(path, "rolling model", expected, BasisError)
             with h5py.File(path, "r") as f:
                 kind = f.attrs.get("contactsim_kind", "")
-                if kind != "RollingModel":
+                if isinstance(kind, bytes):
+                    kind = kind.decode(errors="replace")
+                if not (isinstance(kind, str) and kind == "RollingModel"):
                     raise BasisError(
-                        f"{path} holds a {kind or 'unknown object'}, not a RollingModel"
+                        f"{path} holds a {kind or 'unknown object'!s:.40}, not a RollingModel"
                     )
                 kw: dict[str, Any] = {k: f[k][()] for k in _ARRAYS if k in f}
                 for k in _SCALARS:
@@ -276,11 +296,20 @@ class RollingModel:
                         kw[k] = v if isinstance(v, str) else float(v)
                 kw["diagnostics"] = json.loads(f.attrs.get("diagnostics", "{}"))
                 kw["extra"] = json.loads(f.attrs.get("extra", "{}"))
-        except OSError as exc:
-            raise BasisError(f"cannot read rolling model {str(path)!r}: {exc}") from exc
-        for k in ("name", "provenance"):
-            kw.setdefault(k, "")
-        return cls(**kw)
+            missing = [k for k in _REQUIRED if k not in kw]
+            if missing:
+                raise BasisError(f"{path} lacks the dataset(s) {missing}; expected {expected}")
+            for k in ("name", "provenance"):
+                kw.setdefault(k, "")
+            return cls(**kw)
+        except BasisError as exc:
+            msg = " ".join(str(exc).split())
+            raise BasisError(msg if str(path) in msg else f"{path}: {msg}") from None
+        except UNREADABLE_ERRORS as exc:
+            text = " ".join(str(exc).split()) or type(exc).__name__
+            raise BasisError(
+                f"cannot read rolling model {str(path)!r}: {text}; expected {expected}"
+            ) from None
 
 
 def _jsonable(d):
