@@ -121,3 +121,37 @@ def test_unreadable_files(tmp_path):
     np.savez(tmp_path / "partial.npz", nodes=np.zeros((3, 3)))
     with pytest.raises(BasisError, match="has no 'omega'"):
         ModalBasis.load(tmp_path / "partial.npz")
+
+
+@pytest.mark.parametrize("suffix", [".h5", ".npz"])
+def test_truncated_empty_and_garbage_basis_files(basis, tmp_path, suffix):
+    """Every unreadable file is one BasisError line naming the file (no h5py/numpy
+    traceback, no numpy advice to allow pickles)."""
+    whole = basis.save(tmp_path / f"whole{suffix}").read_bytes()
+    cases = {
+        "empty": b"",
+        "garbage": bytes(range(256)) * 8,
+        "half": whole[: len(whole) // 2],
+        "tail cut": whole[:-40],
+        "pickle": b"\x80\x04\x95" + b"\x00" * 64,
+    }
+    for what, data in cases.items():
+        f = tmp_path / f"{what.replace(' ', '_')}{suffix}"
+        f.write_bytes(data)
+        with pytest.raises(BasisError) as exc:
+            ModalBasis.load(f)
+        msg = str(exc.value)
+        assert str(f) in msg and "\n" not in msg and "allow_pickle" not in msg, (what, msg)
+
+
+def test_rolling_model_load_of_bad_files(basis, tmp_path):
+    from contactsim.rolling import RollingModel
+
+    f = tmp_path / "m.h5"
+    for data in (b"", b"junk" * 100):
+        f.write_bytes(data)
+        with pytest.raises(BasisError, match=r"cannot read rolling model .*m\.h5"):
+            RollingModel.load(f)
+    basis.save(f)
+    with pytest.raises(BasisError, match=r"m\.h5 holds a ModalBasis, not a RollingModel"):
+        RollingModel.load(f)

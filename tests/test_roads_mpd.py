@@ -115,3 +115,54 @@ def test_mpd_bad_input_and_roads():
 
     with pytest.raises(RoadError, match="analytic"):
         road_mpd(sinusoid(1e-3, 0.01))
+
+
+def _masked_segments(x, xr, zr, dropout, spikes, seg_len, need, mode):
+    """The segment loop of 0.2.0: a boolean mask per segment over the whole trace (O(n^2):
+    137-260 s of `road info` on a 1.5 km CSV). Kept as the oracle of the O(n) slices."""
+    from contactsim.roads._mpd import _EPS, _segment_index
+
+    kr, kraw = _segment_index(xr, seg_len), _segment_index(x, seg_len)
+    out = {"msd": [], "start": [], "drop": [], "spike": []}
+    for k in np.unique(kr):
+        sel = kr == k
+        n = int(sel.sum())
+        if n < need - _EPS:
+            continue
+        pos, seg = xr[sel], zr[sel]
+        if mode == "spot":
+            p = np.polyfit(pos, seg, 1)
+            seg = seg - (p[0] * pos + p[1])
+        half = n // 2
+        raw_sel = kraw == k
+        out["msd"].append(0.5 * (seg[:half].max() + seg[half:].max()) - seg.mean())
+        out["drop"].append(float(dropout[raw_sel].mean()) if raw_sel.any() else 0.0)
+        out["spike"].append(float(spikes[sel].mean()))
+        out["start"].append(k * seg_len)
+    return {k: np.asarray(v, dtype=float) for k, v in out.items()}
+
+
+def test_iso_test_vector_to_six_digits():
+    x, z = mpd_test_profile()
+    assert round(mpd(x, z).mpd * 1e3, 6) == 1.030801
+
+
+@pytest.mark.parametrize("mode", ["spot", "continuous"])
+def test_linear_segments_equal_the_masked_loop_on_200k_samples(monkeypatch, mode):
+    """Old (mask per segment) and new (slices) agree on a 200 k-sample trace with drop-outs,
+    spikes, an uneven raw spacing and partial end segments: per segment and in the MPD."""
+    from contactsim.roads import _mpd
+
+    rng = np.random.default_rng(11)
+    x = np.cumsum(rng.uniform(0.3e-3, 0.7e-3, 200_000)) + 0.0123  # raw, uneven, ~100 m
+    z = np.convolve(rng.normal(size=x.size), np.ones(7) / 7, "same") * 6e-4
+    z[rng.choice(x.size, 3000, replace=False)] = np.nan  # scattered drop-outs
+    z[50_000:56_000] = np.nan  # a segment with too many of them
+    z[rng.choice(x.size, 500, replace=False)] += 8e-3  # spikes
+    new = mpd(x, z, mode=mode)
+    monkeypatch.setattr(_mpd, "_segment_depths", _masked_segments)
+    old = mpd(x, z, mode=mode)
+    assert new.n_segments == old.n_segments > 900 and not new.valid.all()
+    for key in ("msd", "segment_start", "dropout_ratio", "spike_ratio", "valid"):
+        assert_allclose(getattr(new, key), getattr(old, key), rtol=0, atol=1e-12, err_msg=key)
+    assert abs(new.mpd - old.mpd) <= 1e-12

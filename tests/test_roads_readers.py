@@ -1,5 +1,6 @@
 """Readers on real and written files: CSV/TSV, (x, y, z) grids, ESRI ASCII, npz/h5, CAPTIF."""
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +10,7 @@ from numpy.testing import assert_allclose
 from contactsim.roads import (
     Road,
     RoadError,
+    RoadWarning,
     read_captif,
     read_captif_raw,
     read_road,
@@ -202,3 +204,138 @@ def test_npz_members_are_read_once(tmp_path, monkeypatch):
     )
     read_road(f)
     assert seen and len(seen) == len(set(seen)), f"members read more than once: {seen}"
+
+
+def _texture_mm(n=6000, seed=0):
+    """A texture-like profile, mm: smoothed noise, about 0.35 mm standard deviation."""
+    rng = np.random.default_rng(seed)
+    return np.convolve(rng.normal(size=n), np.ones(5) / 5, "same") * 0.8
+
+
+@pytest.mark.parametrize("offset_mm", [5.0, 30.0, 80.0])
+def test_datum_offset_does_not_change_the_road(tmp_path, offset_mm):
+    """The user's case: the same profile with a +5/+30/+80 mm datum gave 1.4x-10x the tyre
+    load. Read by default, the heights (and so the contact input) equal the 0 mm file's;
+    with datum='keep' the file's heights stay and a RoadWarning names the offset."""
+    x = np.arange(6000) * 0.5
+    z = _texture_mm()
+    f0, f = tmp_path / "o0.csv", tmp_path / f"o{offset_mm:g}.csv"
+    f0.write_text("".join(f"{a},{b:.4f}\n" for a, b in zip(x, z, strict=True)))
+    f.write_text("".join(f"{a},{b + offset_mm:.4f}\n" for a, b in zip(x, z, strict=True)))
+    r0, r = read_road(f0), read_road(f)
+    assert_allclose(r.z, r0.z, rtol=0, atol=1e-12, err_msg="datum removed by default")
+    xi = np.linspace(0.1, 2.9, 777)
+    assert_allclose(r.height(xi), r0.height(xi), rtol=0, atol=1e-12, err_msg="contact input")
+    assert abs(np.mean(r.z)) < 1e-15
+    assert r.datum_m == pytest.approx(r0.datum_m + offset_mm * 1e-3, abs=1e-12)
+    assert f"+{np.mean(z) + offset_mm:.6g} mm removed" in r.provenance
+    assert road_from_spec(str(f)).info()["datum_mm"] == pytest.approx(
+        np.mean(z) + offset_mm, abs=1e-6
+    )
+    mean = f"{np.mean(np.round(z + offset_mm, 4)):.4g}"
+    with pytest.warns(RoadWarning, match=rf"mean is \+{mean} mm from z = 0.*datum=mean"):
+        k = read_road(f, datum="keep")
+    assert_allclose(k.z, (z + offset_mm) * 1e-3, atol=6e-8, err_msg="printed to 0.1 um")
+    assert k.datum_m == 0
+    with pytest.warns(RoadWarning, match="prescribed deflection"):
+        road_from_spec(f"{f}:datum=keep")  # the spec option
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RoadWarning)  # a zero-mean file kept: no warning
+        read_road(save_road(r, tmp_path / "z.csv"))
+
+
+def test_datum_round_trips_through_the_package_files(tmp_path):
+    x = np.arange(2000) * 0.5
+    f = tmp_path / "p.csv"
+    f.write_text("".join(f"{a},{b + 12:.4f}\n" for a, b in zip(x, _texture_mm(2000), strict=True)))
+    r = read_road(f)
+    for suffix in (".npz", ".h5", ".csv"):
+        b = read_road(save_road(r, tmp_path / f"b{suffix}"))
+        assert_allclose(b.z, r.z, atol=1e-9 if suffix == ".csv" else 0, err_msg=suffix)
+        assert b.datum_m == pytest.approx(r.datum_m, abs=1e-12), suffix
+    with pytest.warns(RoadWarning, match="extended"):
+        e = r.extended(3.0)
+    assert e.datum_m == r.datum_m and r.resampled(1e-3).datum_m == r.datum_m
+    with pytest.raises(RoadError, match="datum must be 'mean'"):
+        read_road(f, datum="median")
+    with pytest.raises(RoadError, match="datum must be 'mean'"):
+        road_from_spec(f"{f}:datum=zero")
+    with pytest.raises(RoadError, match="unknown key 'colour'"):
+        road_from_spec(f"{f}:colour=red")
+    with pytest.raises(RoadError, match="not found"):
+        road_from_spec(f"{tmp_path / 'nope.csv'}:datum=keep")
+    with pytest.warns(RoadWarning, match="mean is"):  # a package file with a datum: kept
+        read_road(save_road(read_road(f, datum="keep"), tmp_path / "k.npz"))
+
+
+def test_csv_in_metres_is_refused_with_the_unit_option(tmp_path):
+    x = np.arange(6000) * 0.5e-3
+    f = tmp_path / "m.csv"
+    f.write_text(
+        "".join(f"{a:.6f},{b * 1e-3:.7f}\n" for a, b in zip(x, _texture_mm(), strict=True))
+    )
+    with pytest.raises(RoadError, match=r"m\.csv: heights look like metres.*units='m'"):
+        read_road(f)
+    with pytest.raises(RoadError, match="spec option units=m"):
+        road_from_spec(str(f))
+    for r in (read_road(f, units="m"), road_from_spec(f"{f}:units=m")):
+        assert r.length == pytest.approx(2.9995) and r.spacing == pytest.approx(0.5e-3)
+    g = tmp_path / "g.asc"  # a grid in metres
+    g.write_text("ncols 4\nnrows 2\ncellsize 0.0005\n0.001 0.002 0.001 0\n0 0.001 0.002 0.001\n")
+    with pytest.raises(RoadError, match="heights look like metres"):
+        read_road(g)
+    assert read_road(g, units="m").spacing == pytest.approx(0.5e-3)
+
+
+def test_fast_table_path_matches_the_line_parser(tmp_path):
+    """np.loadtxt reads the common case; the line parser (its fallback) gives the same
+    numbers, and files the fast path refuses (empty fields, mixed separators) still read."""
+    from contactsim.roads._readers import _table_rows, _table_rows_slow
+
+    rng = np.random.default_rng(4)
+    rows = np.column_stack([np.arange(300) * 0.5, rng.normal(size=300)]).tolist()
+    texts = {
+        "comma+header": "x_mm, z_mm\n" + "".join(f"{a!r}, {b!r}\n" for a, b in rows),
+        "tabs+comments": "# c\n" + "".join(f"{a!r}\t{b!r}  # r\n\n" for a, b in rows),
+        "spaces": "".join(f"  {a!r}   {b!r}\n" for a, b in rows),
+        "empty field": "".join(
+            f"{a!r},{'' if i == 7 else repr(b)}\n" for i, (a, b) in enumerate(rows)
+        ),  # fmt: skip
+        "mixed": "".join(f"{a!r}{';' if i % 2 else ' '}{b!r}\n" for i, (a, b) in enumerate(rows)),
+    }
+    for what, text in texts.items():
+        h1, d1 = _table_rows(tmp_path, text)
+        h2, d2 = _table_rows_slow(tmp_path, text)
+        assert h1 == h2 and np.array_equal(d1, d2, equal_nan=True), what
+        assert d1.shape == (300, 2), what
+
+
+@pytest.mark.parametrize(
+    "name, content, match",
+    [
+        ("e.csv", b"", "the file is empty; expected x, z"),
+        ("r.csv", bytes(range(256)) * 4, r"r\.csv: .*expected x, z"),
+        ("h.csv", b"x,z\nfoo,bar\n", r"line 2 is not numeric"),
+        ("c.csv", b"# only comments\n\n", r"no numeric rows found; expected x, z"),
+        ("w.csv", b"1,2,3,4\n", r"w\.csv: expected 2 columns"),
+        ("g.npz", b"\x93NUMPY garbage", r"g\.npz: not an \.npz archive.*'z' array"),
+        ("t.npz", None, r"t\.npz: not an \.npz archive \(no zip directory: truncated"),
+        ("n.h5", b"garbage" * 10, r"n\.h5: not an HDF5 file"),
+        ("g.h5", b"\x89HDF\r\n\x1a\n trunc", r"cannot read road file .*g\.h5: .*expected a road"),
+        ("g.asc", b"ncols x\n", r"g\.asc: bad header line"),
+        ("s.asc", b"ncols 3\nnrows 2\ncellsize 1\n1 2 3\n", r"s\.asc: header says"),
+        ("g.dat", b"\xff\xfe" * 50, r"g\.dat: no '\*\*\*\*\*DATA\*\*\*\*\*' line"),
+        ("x.csv.xz", b"not xz at all", r"cannot read road file .*x\.csv\.xz"),
+        ("x.csv.gz", b"not gzip", r"cannot read road file .*x\.csv\.gz"),
+    ],
+)
+def test_unreadable_road_files_give_one_line_naming_the_file(tmp_path, name, content, match):
+    f = tmp_path / name
+    if content is None:  # a real road file cut in half
+        whole = save_road(Road(np.zeros(500), 1e-3), tmp_path / "whole.npz").read_bytes()
+        content = whole[: len(whole) // 2]
+    f.write_bytes(content)
+    with pytest.raises(RoadError, match=match) as exc:
+        read_road(f)
+    msg = str(exc.value)
+    assert "\n" not in msg and str(f) in msg and "allow_pickle" not in msg, msg

@@ -29,6 +29,7 @@ class BasisError(ValueError):
 #: Exceptions of the file libraries that mean "this file is not what it claims to be".
 UNREADABLE_ERRORS = (
     OSError,
+    RuntimeError,  # h5py on a corrupted internal structure
     EOFError,
     KeyError,
     IndexError,
@@ -57,8 +58,8 @@ def check_file_signature(path: Path, what: str, expected: str, error: type[Excep
     if path.suffix.lower() == ".npz":
         if not zipfile.is_zipfile(path):
             raise error(
-                f"cannot read {what} {str(path)!r}: not an .npz archive (no zip signature); "
-                f"expected {expected}"
+                f"cannot read {what} {str(path)!r}: not an .npz archive (no zip directory: "
+                f"truncated or another format?); expected {expected}"
             )
         return
     import h5py
@@ -494,8 +495,18 @@ class ModalBasis:
         try:
             check_file_signature(path, "basis file", _EXPECTED, BasisError)
             if path.suffix.lower() == ".npz":
-                with np.load(path, allow_pickle=False) as z:
-                    d = {k: z[k] for k in z.files}
+                try:
+                    with np.load(path, allow_pickle=False) as z:
+                        d = {k: z[k] for k in z.files}
+                except ValueError as exc:
+                    if "pickle" not in str(exc):
+                        raise
+                    # numpy took the file or a member for a pickle: never load nor advise it
+                    raise BasisError(
+                        f"cannot read basis file {str(path)!r}: not a plain .npz of numpy "
+                        f"arrays (corrupted, or pickled objects, which contactsim never "
+                        f"loads); expected {_EXPECTED}"
+                    ) from None
             else:
                 import h5py
 

@@ -325,6 +325,11 @@ def road_from_samples(
         z = fill_gaps(x, z, max_gap, name=name)
     else:
         z = np.stack([fill_gaps(x, row, max_gap, name=name) for row in z])
+    if x.size < 2:
+        raise RoadError(
+            f"road {name!r}: only {x.size} distinct distance(s) with valid heights; need at "
+            f"least 2 samples"
+        )
     dx = np.diff(x)
     med = float(np.median(dx))
     if med <= 0:
@@ -891,12 +896,24 @@ def _from_arrays(d: dict, name: str, path: Path, datum: str | None) -> Road:
 
 def _read_npz(path: Path, name: str, datum: str | None = None) -> Road:
     if not zipfile.is_zipfile(path):
-        raise RoadError(f"{path}: not an .npz archive (no zip signature); expected {_PACKAGE_FILE}")
-    with np.load(path, allow_pickle=False) as f:
-        d = {}
-        for k in f.files:
-            a = f[k]  # each access decompresses the member again: read it once
-            d[k] = a if a.ndim else a[()]
+        raise RoadError(
+            f"{path}: not an .npz archive (no zip directory: truncated or another format?); "
+            f"expected {_PACKAGE_FILE}"
+        )
+    try:
+        with np.load(path, allow_pickle=False) as f:
+            d = {}
+            for k in f.files:
+                a = f[k]  # each access decompresses the member again: read it once
+                d[k] = a if a.ndim else a[()]
+    except ValueError as exc:
+        if "pickle" not in str(exc):
+            raise
+        # numpy took the file or a member for a pickle: never load one, never advise it
+        raise RoadError(
+            f"{path}: not a plain .npz of numpy arrays (corrupted, or pickled objects, which "
+            f"contactsim never loads); expected {_PACKAGE_FILE}"
+        ) from None
     if "z_um" in d:  # compact int16 micrometre storage of the curated maps
         d["z"] = _array(d, "z_um", path) * 1e-6
         del d["z_um"]
@@ -925,6 +942,7 @@ def _read_h5(path: Path, name: str, datum: str | None = None) -> Road:
 #: Exceptions of the parsing libraries that mean "this file is not what it claims to be".
 _UNREADABLE = (
     OSError,
+    RuntimeError,  # h5py on a corrupted internal structure
     EOFError,
     KeyError,
     IndexError,

@@ -98,9 +98,23 @@ def band_psd(k: Any, levels_db: Any) -> Any:
     return psd
 
 
+#: Most samples a synthesised road may have (a profile, or a map's rows times columns): a
+#: 10 km profile at 0.1 mm; beyond it a typo in a spec (length=1000km) would exhaust memory.
+MAX_SAMPLES = 100_000_000
+
+
+def _check_size(n: float, what: str) -> None:
+    if n > MAX_SAMPLES:
+        raise RoadError(
+            f"{what} would need {n:.3g} samples ({8 * n / 1e9:.3g} GB), more than the "
+            f"{MAX_SAMPLES:.0e} allowed; shorten it or use a coarser spacing (dx=)"
+        )
+
+
 def _bins(length: float, spacing: float) -> tuple[int, np.ndarray, float]:
     if not (math.isfinite(length) and length > 0 and math.isfinite(spacing) and spacing > 0):
         raise RoadError(f"length and spacing must be positive (m), got {length}, {spacing}")
+    _check_size(length / spacing, f"a {length:.4g} m road at {spacing * 1e3:.4g} mm")
     n = int(round(length / spacing))
     if n < 8:
         raise RoadError(f"length {length} m at spacing {spacing} m gives only {n} samples")
@@ -193,8 +207,9 @@ def synthesize_map(
         Heights, m.
     """
     n, f, dn = _bins(length, spacing)
-    if not (width > 0 and dy > 0 and width >= dy):
+    if not (width > 0 and dy > 0 and width >= dy and math.isfinite(width)):
         raise RoadError(f"width and dy must be positive with width >= dy (m), got {width}, {dy}")
+    _check_size(n * (width / dy + 1), f"a {width * 1e3:.4g} mm wide map")
     ny = int(round(width / dy)) + 1
     y = (np.arange(ny) - 0.5 * (ny - 1)) * dy
     try:

@@ -71,7 +71,7 @@ def save_road(road: RoadLike, path: str | Path, *, compact: bool = False) -> Pat
         note = " ".join(f"{road.name}: {road.provenance}".splitlines())  # one comment line
         head = f"# {note}\n"
         head += "# periodic\n" if road.periodic else ""
-        head += f"# datum keep (datum_m {datum_m:.9g} m)\n"
+        head += f"# datum keep (datum_m {datum_m:.17g} m)\n"
         if road.y is None:
             data = np.column_stack([x, road.z * 1e3])
             cols = ["x_mm", "z_mm"]
