@@ -103,3 +103,20 @@ def test_spec_help_is_the_library_one(action):
     )  # fmt: skip
     assert p.returncode == 0, p.stderr
     assert SPEC_HELP in p.stdout
+
+
+def test_info_datum_option_and_summary_progress(tmp_path):
+    from contactsim.roads import SUMMARY_STAGES, road_from_spec, road_summary
+
+    f = tmp_path / "d.csv"
+    x = np.arange(4000) * 0.5
+    f.write_text("".join(f"{a},{30 + 0.4 * np.sin(a / 3.0):.4f}\n" for a in x))
+    p = run("info", str(f), "--json")
+    assert p.returncode == 0, p.stderr
+    assert abs(json.loads(p.stdout)["datum_mm"] - 30) < 0.01, "the file's datum, removed"
+    p = run("info", str(f), "--json", "--datum", "keep")
+    assert p.returncode == 0 and "datum_mm" not in json.loads(p.stdout)
+    assert "RoadWarning" in p.stderr and "30 mm prescribed deflection" in p.stderr
+    seen = []
+    road_summary(road_from_spec(str(f)), progress=lambda *a: seen.append(a))
+    assert seen == [(s, i, 3) for i, s in enumerate(SUMMARY_STAGES)] + [("", 3, 3)]
