@@ -425,9 +425,24 @@ class SimulationResult:
         ``run_params`` group, :class:`RunParams` is rebuilt from the file's ``params``)."""
         import h5py
 
+        from .basis import UNREADABLE_ERRORS, check_file_signature
+
         path = Path(path)
         if not path.exists():
             raise FileNotFoundError(f"result file {str(path)!r} does not exist")
+        expected = "an HDF5 SimulationResult written by contactsim simulate / result.save"
+        check_file_signature(path, "result file", expected, ValueError)
+        try:
+            return cls._load_h5(h5py, path)
+        except UNREADABLE_ERRORS as exc:
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise ValueError(
+                f"cannot read result file {str(path)!r} ({msg}): truncated or damaged? "
+                f"expected {expected}"
+            ) from None
+
+    @classmethod
+    def _load_h5(cls, h5py, path: Path) -> SimulationResult:
         with h5py.File(path, "r") as f:
             kind = f.attrs.get("contactsim_kind", "")
             if kind != "SimulationResult":

@@ -200,7 +200,7 @@ def handler(args) -> int:
         basis.save(args.out)
         info["out"] = str(args.out)
     if args.model_out:
-        from ..tyres.fe3d import model_from_basis
+        from .._models import model_from_basis
 
         model = model_from_basis(basis)
         model.extra["build_info"] = {
