@@ -17,11 +17,13 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Mapping
 from dataclasses import MISSING, asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["RunParams", "SimulationResult", "third_octave_bands"]
 
@@ -125,7 +127,7 @@ class RunParams:
         return out
 
     @classmethod
-    def from_attrs(cls, attrs) -> RunParams:
+    def from_attrs(cls, attrs: Mapping[str, Any]) -> RunParams:
         """Inverse of :meth:`to_attrs` (also accepts NumPy scalars and bytes as h5py
         returns them); unknown keys are ignored, missing required ones raise ValueError."""
         kw = {}
@@ -257,20 +259,20 @@ class SimulationResult:
     def from_arrays(
         cls,
         *,
-        t,
-        node_force,
-        node_disp,
-        residual,
-        iterations,
-        node_xy,
-        node_z,
-        node_area,
-        node_ids=None,
-        f0=None,
-        static_disp=None,
-        params=None,
-        run_params=None,
-    ):
+        t: ArrayLike,
+        node_force: ArrayLike,
+        node_disp: ArrayLike,
+        residual: ArrayLike,
+        iterations: ArrayLike,
+        node_xy: ArrayLike,
+        node_z: ArrayLike,
+        node_area: ArrayLike,
+        node_ids: ArrayLike | None = None,
+        f0: ArrayLike | None = None,
+        static_disp: ArrayLike | None = None,
+        params: Mapping[str, Any] | None = None,
+        run_params: RunParams | None = None,
+    ) -> SimulationResult:
         """Build a result, deriving total force (N), contact area (m^2) and centroid (m)."""
         F = np.asarray(node_force, dtype=float)
         xy = np.asarray(node_xy, dtype=float)
@@ -339,7 +341,7 @@ class SimulationResult:
         detrend: bool = True,
         f_min: float | None = None,
         f_max: float | None = None,
-    ):
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """One-third-octave band RMS of the total force.
 
         Parameters
@@ -452,7 +454,7 @@ class SimulationResult:
         return cls(**arrays, params=params, run_params=run_params)
 
     # ------------------------------------------------------------------ views
-    def plot(self, path: str | os.PathLike | None = None):
+    def plot(self, path: str | os.PathLike | None = None) -> matplotlib.figure.Figure:  # noqa: F821
         """Quick figure: total force, contact area, centroid x and the last force map.
 
         Returns the matplotlib Figure; saved to ``path`` (png, pdf, ...) when given. Drawn
@@ -462,7 +464,7 @@ class SimulationResult:
 
         return plot_result(self, path)
 
-    def log_rerun(self, path: str | os.PathLike | None, **kwargs):
+    def log_rerun(self, path: str | os.PathLike | None, **kwargs) -> LogStats:  # noqa: F821
         """Write an .rrd recording (total force and centroid series, the contact patch as
         points coloured by force with force arrows, the road strip) via
         :func:`contactsim.viz.log_result`; keyword arguments (``spawn=True``, ``tyre=``,

@@ -18,11 +18,18 @@ gap, present from the static start onwards.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["steady_convective_displacement"]
 
 
-def steady_convective_displacement(basis, tyre, node_ids, *, stencil: int = 7) -> np.ndarray:
+def steady_convective_displacement(
+    basis: ModalBasis,  # noqa: F821
+    tyre: RollingTyre,  # noqa: F821
+    node_ids: ArrayLike,
+    *,
+    stencil: int = 7,
+) -> np.ndarray:
     """Vertical displacement (m) of ``node_ids`` under the steady convective load.
 
     Parameters

@@ -145,7 +145,7 @@ class ContactGrid:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def from_model(cls, model) -> ContactGrid:
+    def from_model(cls, model: RollingModel) -> ContactGrid:  # noqa: F821
         """Grid of a :class:`contactsim.rolling.RollingModel` (its contact nodes, in order)."""
         if getattr(model, "contact_nodes", None) is None or len(model.contact_nodes) == 0:
             raise ValueError(
@@ -204,7 +204,13 @@ def check_road_covers(road, grid: ContactGrid, speed: float, duration: float, xi
         )
 
 
-def road_heights(road, grid: ContactGrid, t: np.ndarray, speed: float, xi0: float) -> np.ndarray:
+def road_heights(
+    road: Road,  # noqa: F821
+    grid: ContactGrid,
+    t: np.ndarray,
+    speed: float,
+    xi0: float,
+) -> np.ndarray:
     """Road heights under the contact nodes at the times ``t`` (s): (nt, nc) array, m.
 
     ``h[n, i] = road.height(x_i + V t_n + xi0, y_i)``.

@@ -23,7 +23,7 @@ from .._config import DEFAULT_TREAD_MODULUS, DEFAULT_TREAD_THICKNESS, KMH
 from ..results import RunParams, SimulationResult
 from . import _kernels as K
 from ._foh import foh_coefficients, impulse_table
-from ._grid import check_road_covers, default_xi0, road_heights
+from ._grid import ContactGrid, check_road_covers, default_xi0, road_heights
 from ._kernel_args import (
     DirectState,
     Gap,
@@ -53,7 +53,14 @@ class ContactSolveError(RuntimeError):
     (a :class:`contactsim.results.SimulationResult`), ``.step`` and ``.residual`` say
     where and how badly."""
 
-    def __init__(self, message: str, *, step: int, residual: float, result=None) -> None:
+    def __init__(
+        self,
+        message: str,
+        *,
+        step: int,
+        residual: float,
+        result: SimulationResult | None = None,
+    ) -> None:
         super().__init__(message)
         self.step = step
         self.residual = residual
@@ -146,7 +153,7 @@ class Run:
     _executed: bool = field(default=False, repr=False)
 
     @property
-    def grid(self):
+    def grid(self) -> ContactGrid:
         """The contact grid (:class:`ContactGrid`)."""
         return self.system.grid
 
@@ -291,8 +298,8 @@ class Run:
 
 
 def prepare_run(
-    tyre,
-    road,
+    tyre: RollingTyre | RollingModel | ModalBasis | ContactSystem | str,  # noqa: F821
+    road: Road | str,  # noqa: F821
     *,
     speed_kmh: float | None = None,
     duration: float,

@@ -34,8 +34,8 @@ __all__ = [
 
 
 def simulate(
-    tyre,
-    road,
+    tyre: RollingTyre | RollingModel | ModalBasis | ContactSystem | str,  # noqa: F821
+    road: Road | str,  # noqa: F821
     *,
     speed_kmh: float | None = None,
     duration: float,
@@ -59,7 +59,7 @@ def simulate(
     progress: Callable[[int, int], None] | None = None,
     steady_convective: bool = False,
     **tyre_kw,
-):
+) -> SimulationResult:  # noqa: F821
     """Roll a tyre over a road and solve the contact at every time step.
 
     Parameters

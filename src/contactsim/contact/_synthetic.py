@@ -70,7 +70,7 @@ def synthetic_system(
     gyro: float = 0.3,
     seed: int = 0,
     return_modal: bool = False,
-):
+) -> ContactSystem | tuple[ContactSystem, SyntheticModal]:
     """Build a synthetic :class:`ContactSystem` (module docstring).
 
     Parameters

@@ -88,7 +88,11 @@ def _import_rolling():
 
 
 def contact_system(
-    tyre, speed_kmh: float | None = None, *, steady_convective: bool = False, **tyre_kw
+    tyre: RollingTyre | RollingModel | ModalBasis | ContactSystem | str,  # noqa: F821
+    speed_kmh: float | None = None,
+    *,
+    steady_convective: bool = False,
+    **tyre_kw,
 ) -> ContactSystem:
     """The :class:`ContactSystem` of ``tyre`` at ``speed_kmh`` (km/h).
 

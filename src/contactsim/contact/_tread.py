@@ -27,6 +27,7 @@ is the consistent choice for an FE basis whose tread is meshed (no Winkler layer
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._config import DEFAULT_TREAD_MODULUS, DEFAULT_TREAD_THICKNESS
 
@@ -74,7 +75,15 @@ def _corner_integrals(x, y, z):
     return i1, i2
 
 
-def rectangle_displacement(x, y, a, b, E, nu, depth=0.0):
+def rectangle_displacement(
+    x: ArrayLike,
+    y: ArrayLike,
+    a: ArrayLike,
+    b: ArrayLike,
+    E: float,
+    nu: float,
+    depth: float = 0.0,
+) -> np.ndarray:
     """Vertical displacement (m) at (x, y, depth) of an elastic half-space under a unit
     uniform pressure (1 Pa) on the surface rectangle ``|x'| <= a, |y'| <= b`` (m).
 
@@ -122,7 +131,7 @@ def _check_elastic(E, nu):
         raise ValueError(f"Poisson's ratio must be in [0, 0.5], got {nu}")
 
 
-def halfspace_compliance(grid, E: float, nu: float = 0.5) -> np.ndarray:
+def halfspace_compliance(grid: ContactGrid, E: float, nu: float = 0.5) -> np.ndarray:  # noqa: F821
     """Half-space influence matrix ``C[i, j]`` (m/N): displacement at node i per newton
     spread uniformly over node j's cell (``grid.cell_dx`` x ``grid.cell_dy``).
 
@@ -132,7 +141,7 @@ def halfspace_compliance(grid, E: float, nu: float = 0.5) -> np.ndarray:
     return _influence(grid, E, nu, 0.0)
 
 
-def layer_compliance(grid, E: float, thickness: float, nu: float = 0.5) -> np.ndarray:
+def layer_compliance(grid: ContactGrid, E: float, thickness: float, nu: float = 0.5) -> np.ndarray:  # noqa: F821
     """Influence matrix (m/N) of an elastic layer of ``thickness`` (m) bonded to a rigid
     base (Steinbrenner: half-space at the surface minus half-space at depth ``thickness``)."""
     _check_elastic(E, nu)
@@ -142,7 +151,7 @@ def layer_compliance(grid, E: float, thickness: float, nu: float = 0.5) -> np.nd
 
 
 def tread_compliance(
-    grid,
+    grid: ContactGrid,  # noqa: F821
     tread: str = "winkler",
     *,
     modulus: float = DEFAULT_TREAD_MODULUS,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..basis import ModalBasis
 from ._model import RollingModel
@@ -12,11 +13,11 @@ __all__ = ["campbell"]
 
 
 def campbell(
-    model,
-    speeds_kmh,
+    model: RollingModel | ModalBasis,
+    speeds_kmh: ArrayLike,
     *,
     n_freq: int | None = None,
-    rolling_radius=None,
+    rolling_radius: float | None = None,
     progress: bool = False,
     skip_unstable: bool = False,
     **tyre_kwargs,

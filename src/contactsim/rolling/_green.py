@@ -3,7 +3,10 @@ from the receptance (Eq. 12) used as a cross-check."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["GreenFunction", "green_via_ifft"]
 
@@ -23,8 +26,15 @@ class GreenFunction:
     """
 
     def __init__(
-        self, poles, L, R, *, response=None, excitation=None, chunk_elements: int = 4_000_000
-    ):
+        self,
+        poles: ArrayLike,
+        L: ArrayLike,
+        R: ArrayLike,
+        *,
+        response: Sequence[tuple[int, str]] | None = None,
+        excitation: Sequence[tuple[int, str]] | None = None,
+        chunk_elements: int = 4_000_000,
+    ) -> None:
         self.poles = np.asarray(poles)
         self.L = np.asarray(L)
         self.R = np.asarray(R)
@@ -37,7 +47,7 @@ class GreenFunction:
         """(n_response, n_excitation)."""
         return self.L.shape[0], self.R.shape[1]
 
-    def __call__(self, t) -> np.ndarray:
+    def __call__(self, t: ArrayLike) -> np.ndarray:
         """Evaluate at times ``t`` (s, >= 0). Returns (nt, n_r, n_e), m/(N s)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         if t.ndim != 1:
@@ -56,7 +66,7 @@ class GreenFunction:
             out[a : a + step] = 2.0 * np.real(np.matmul(self.L[None, :, :] * e[:, None, :], self.R))
         return out
 
-    def derivative(self, t) -> np.ndarray:
+    def derivative(self, t: ArrayLike) -> np.ndarray:
         """dg/dt at times ``t`` (s): m/(N s^2)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         e = np.exp(np.multiply.outer(t, self.poles)) * self.poles[None, :]
@@ -64,9 +74,9 @@ class GreenFunction:
 
 
 def green_via_ifft(
-    tyre,
-    response,
-    excitation,
+    tyre: RollingTyre,  # noqa: F821
+    response: Sequence[tuple[int, str]],
+    excitation: Sequence[tuple[int, str]],
     dt: float,
     n: int,
     *,

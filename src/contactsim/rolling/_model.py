@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..basis import BasisError, ModalBasis
 from ..numerics import fornberg_weights
@@ -207,7 +209,7 @@ class RollingModel:
                 f"nodes=[..., {node_id}])"
             ) from None
 
-    def dof_rows(self, dofs) -> np.ndarray:
+    def dof_rows(self, dofs: Sequence[tuple[int, str]]) -> np.ndarray:
         """(len(dofs), N) mode rows for a list of ``(node_id, "x"|"y"|"z")``."""
         out = np.empty((len(dofs), self.n_modes))
         for k, dof in enumerate(dofs):
@@ -220,7 +222,7 @@ class RollingModel:
             out[k] = self.phi[self.row(node), ModalBasis.direction_index(direction)]
         return out
 
-    def nearest_node(self, position, *, contact_only: bool = False) -> int:
+    def nearest_node(self, position: ArrayLike, *, contact_only: bool = False) -> int:
         """Basis id of the kept node nearest to ``position`` (static, m)."""
         p = np.asarray(position, dtype=float).reshape(3)
         rows = self.contact_index if contact_only else np.arange(self.node_ids.size)

@@ -15,7 +15,10 @@ eigensolution itself is :func:`contactsim.rolling.solve_state_space`.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._config import DEFAULT_ALPHA, DEFAULT_BETA, KMH
 from ..basis import ModalBasis
@@ -28,12 +31,14 @@ __all__ = ["RollingTyre", "UnstablePoleError", "damping_matrix", "state_matrices
 class UnstablePoleError(RuntimeError):
     """A pole with Re(s) > 0: the Green's functions would grow without bound."""
 
-    def __init__(self, message: str, poles: np.ndarray):
+    def __init__(self, message: str, poles: np.ndarray) -> None:
         super().__init__(message)
         self.poles = poles
 
 
-def damping_matrix(omega: np.ndarray, alpha: float, beta: float, zeta=None) -> np.ndarray:
+def damping_matrix(
+    omega: np.ndarray, alpha: float, beta: float, zeta: ArrayLike | None = None
+) -> np.ndarray:
     """Modal damping D_mod, 1/s: Rayleigh ``alpha I + beta diag(omega^2)`` or, with ``zeta``
     (scalar or (N,)), ``diag(2 zeta omega)``."""
     if zeta is not None:
@@ -87,17 +92,17 @@ class RollingTyre:
 
     def __init__(
         self,
-        model,
+        model: RollingModel | ModalBasis,
         spin: float = 0.0,
         *,
         alpha: float = DEFAULT_ALPHA,
         beta: float = DEFAULT_BETA,
-        zeta=None,
+        zeta: ArrayLike | None = None,
         damping_form: str = "paper",
         allow_unstable: bool = False,
         unstable_tol: float = 1e-10,
         cluster_tol: float = 1e-6,
-    ):
+    ) -> None:
         if isinstance(model, ModalBasis):
             model = RollingModel.from_basis(model)
         if not isinstance(model, RollingModel):
@@ -129,7 +134,11 @@ class RollingTyre:
     # ------------------------------------------------------------------ constructors
     @classmethod
     def from_speed(
-        cls, model, speed_kmh: float, rolling_radius: float | None = None, **kwargs
+        cls,
+        model: RollingModel | ModalBasis,
+        speed_kmh: float,
+        rolling_radius: float | None = None,
+        **kwargs,
     ) -> RollingTyre:
         """Tyre rolling at ``speed_kmh`` (km/h) with ``Omega = V / rolling_radius`` (m)."""
         if isinstance(model, ModalBasis):
@@ -169,7 +178,9 @@ class RollingTyre:
         return np.sort(f)
 
     # ------------------------------------------------------------------ factors
-    def modal_factors(self, response, excitation) -> tuple[np.ndarray, np.ndarray]:
+    def modal_factors(
+        self, response: Sequence[tuple[int, str]], excitation: Sequence[tuple[int, str]]
+    ) -> tuple[np.ndarray, np.ndarray]:
         """``(L, R)`` with g(t) = 2 Re(L diag(exp(poles t)) R).
 
         Parameters
@@ -189,7 +200,7 @@ class RollingTyre:
     def _factors(self, pr: np.ndarray, pe: np.ndarray):
         return self._eig.factors(pr, pe)
 
-    def contact_factors(self, direction: str = "z"):
+    def contact_factors(self, direction: str = "z") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(poles, L, R)`` for the contact nodes of the model in one direction."""
         if self.model.contact_nodes.size == 0:
             raise ValueError("the model has no contact nodes (basis.contact_nodes is empty)")
@@ -198,7 +209,13 @@ class RollingTyre:
         L, R = self._factors(rows, rows)
         return self.poles.copy(), L, R
 
-    def green(self, response, excitation, *, chunk_elements: int = 4_000_000):
+    def green(
+        self,
+        response: Sequence[tuple[int, str]],
+        excitation: Sequence[tuple[int, str]],
+        *,
+        chunk_elements: int = 4_000_000,
+    ) -> GreenFunction:  # noqa: F821
         """Green's functions g_jl(Omega, t) between the given DOFs (Eq. 25-28).
 
         Returns
@@ -219,7 +236,14 @@ class RollingTyre:
             chunk_elements=chunk_elements,
         )
 
-    def receptance(self, freq_hz, response, excitation, *, method: str = "modal"):
+    def receptance(
+        self,
+        freq_hz: ArrayLike,
+        response: Sequence[tuple[int, str]],
+        excitation: Sequence[tuple[int, str]],
+        *,
+        method: str = "modal",
+    ) -> np.ndarray:
         """Receptance H(omega, Omega) of Eq. (12), m/N, on any frequency grid (Hz).
 
         ``method="modal"`` sums the poles (fast); ``"direct"`` solves
@@ -256,7 +280,9 @@ class RollingTyre:
             out[k : k + step] = np.matmul(LL[None, :, :] * a[:, None, :], RR)
         return out
 
-    def static_compliance(self, response, excitation) -> np.ndarray:
+    def static_compliance(
+        self, response: Sequence[tuple[int, str]], excitation: Sequence[tuple[int, str]]
+    ) -> np.ndarray:
         """Static compliance -2 Re(L diag(1/s) R) of the rolling tyre, m/N."""
         L, R = self.modal_factors(response, excitation)
         return -2.0 * np.real((L / self.poles[None, :]) @ R)
