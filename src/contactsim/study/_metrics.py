@@ -93,7 +93,9 @@ def eigen_metrics(freqs: dict[str, np.ndarray], n: int = 50) -> dict[str, float]
     return out
 
 
-def speed_metrics(fs: dict[float, np.ndarray], n: int = 50, f_band: float | None = None):
+def speed_metrics(
+    fs: dict[float, np.ndarray], n: int = 50, f_band: float | None = None
+) -> dict[str, float]:
     """Fig. 4 numbers for one tyre: ``fs`` maps speed (km/h) -> ascending Eulerian
     frequencies (Hz). Returns the median over the n lowest ranks of f(V)/f(0) per speed and
     the number of modes below ``f_band`` (default: the frequency of rank n/2 at 0 km/h, well

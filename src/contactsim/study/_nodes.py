@@ -12,7 +12,11 @@ from ._config import PAPER_NODES
 __all__ = ["select_paper_nodes"]
 
 
-def select_paper_nodes(tyre, *, y_tol: float = 5e-3) -> dict[int, dict[str, Any]]:
+def select_paper_nodes(
+    tyre: ModalBasis | RollingModel,  # noqa: F821
+    *,
+    y_tol: float = 5e-3,
+) -> dict[int, dict[str, Any]]:
     """Basis node ids nearest to the paper's nodes 1-4 on the outer tread.
 
     Parameters

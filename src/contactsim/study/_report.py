@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -49,7 +50,10 @@ def run_paper_study(
     config: StudyConfig | None = None,
     *,
     progress: bool = True,
-    contact_runner=None,
+    contact_runner: Callable[
+        [RollingModel, str, float, float, float, float], SimulationResult | None  # noqa: F821
+    ]
+    | None = None,
 ) -> dict[str, Any]:
     """Compute the paper's study, write PNGs, ``summary.md`` and ``metrics.json`` to ``out``.
 

@@ -15,7 +15,10 @@ from ._nodes import select_paper_nodes
 __all__ = ["truncate_modes", "rolling_runs", "contact_runs"]
 
 
-def truncate_modes(tyre, max_frequency_hz: float | None):
+def truncate_modes(
+    tyre: ModalBasis | RollingModel,  # noqa: F821
+    max_frequency_hz: float | None,
+) -> tuple[ModalBasis | RollingModel, int]:  # noqa: F821
     """The tyre with only the modes up to ``max_frequency_hz`` (Hz), as the paper's 600
     modes up to about 800 Hz; returns (tyre, n_dropped).
 

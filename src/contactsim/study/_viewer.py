@@ -4,6 +4,7 @@ under a run's patch, ready for ``contactsim.viz.log_result(result, path, **input
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -17,7 +18,7 @@ _KMH = 1.0 / 3.6
 
 def campbell_data(
     tyre: Any,
-    speeds_kmh=(0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 120.0),
+    speeds_kmh: Sequence[float] = (0.0, 20.0, 40.0, 60.0, 80.0, 100.0, 120.0),
     *,
     n_modes: int = 30,
     rolling_radius: float | None = None,
@@ -126,7 +127,7 @@ def viewer_inputs(
     *,
     tyre: Any = None,
     road: Any = "auto",
-    campbell_speeds_kmh=None,
+    campbell_speeds_kmh: Sequence[float] | None = None,
     campbell_modes: int = 30,
 ) -> dict[str, Any]:
     """Campbell data and road strip of a run, for ``contactsim.viz.log_result``.

@@ -7,7 +7,7 @@ __all__ = ["default_blueprint"]
 
 def default_blueprint(
     displacement: list[str] | None = None, *, tyre: bool = False, campbell: bool = False
-):
+) -> rerun.blueprint.Blueprint:  # noqa: F821
     """Default viewer layout for :func:`contactsim.viz.log_result`.
 
     Left: the 3D scene (contact patch points and force arrows, road strip, tyre surface).

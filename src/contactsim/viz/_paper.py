@@ -3,7 +3,10 @@ from the arrays the study computed; matplotlib imported lazily."""
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._plots import _plt
 
@@ -17,7 +20,9 @@ def _save(fig, path) -> str:
     return str(path)
 
 
-def plot_eigen_load(path, freqs: dict, *, n: int = 50, labels: dict | None = None) -> str:
+def plot_eigen_load(
+    path: str | os.PathLike, freqs: dict, *, n: int = 50, labels: dict | None = None
+) -> str:
     """Paper Fig. 3: the n lowest eigenfrequencies (Hz) per load vs mode rank; PNG.
 
     ``freqs[key] -> ascending frequencies, Hz`` with keys ``unloaded``, ``loaded`` and
@@ -46,7 +51,9 @@ def plot_eigen_load(path, freqs: dict, *, n: int = 50, labels: dict | None = Non
     return _save(fig, path)
 
 
-def plot_eigen_speed(path, speed_f: dict, *, n: int = 60, spin: dict | None = None) -> str:
+def plot_eigen_speed(
+    path: str | os.PathLike, speed_f: dict, *, n: int = 60, spin: dict | None = None
+) -> str:
     """Paper Fig. 4: Eulerian eigenfrequency (Hz) vs mode rank at each speed, one panel per
     tyre (``speed_f[tyre][speed_kmh] -> freqs``, Hz; ``spin[speed_kmh]`` rad/s); PNG."""
     plt = _plt()
@@ -67,7 +74,7 @@ def plot_eigen_speed(path, speed_f: dict, *, n: int = 60, spin: dict | None = No
     return _save(fig, path)
 
 
-def plot_green_grid(path, t, greens: dict, *, title: str = "") -> str:
+def plot_green_grid(path: str | os.PathLike, t: ArrayLike, greens: dict, *, title: str = "") -> str:
     """Paper Figs. 6/7: g11, g22, g33, g44, g31, g41 (m/(N s)) vs time (ms), one line per
     speed, the same vertical scale in every panel; ``greens[speed_kmh][name] -> g(t)``."""
     plt = _plt()
@@ -97,7 +104,7 @@ def plot_green_grid(path, t, greens: dict, *, title: str = "") -> str:
     return _save(fig, path)
 
 
-def plot_contact_forces(out, runs: dict, spectra: dict) -> list[str]:
+def plot_contact_forces(out: str | os.PathLike, runs: dict, spectra: dict) -> list[str]:
     """Total force vs time, 1/3-octave force spectra and centroid x, loaded vs unloaded per
     speed; writes three PNGs to the directory ``out`` and returns their paths.
 

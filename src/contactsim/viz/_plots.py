@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import io
+import os
+from collections.abc import Mapping, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["campbell_png", "campbell_figure", "plot_campbell", "plot_green"]
 
@@ -18,7 +21,14 @@ def _plt():
     return plt
 
 
-def campbell_figure(speeds_kmh, freqs_hz, *, title: str = "", ax=None, fmax_hz=None):
+def campbell_figure(
+    speeds_kmh: ArrayLike,
+    freqs_hz: ArrayLike,
+    *,
+    title: str = "",
+    ax: matplotlib.axes.Axes | None = None,  # noqa: F821
+    fmax_hz: float | None = None,
+) -> matplotlib.figure.Figure:  # noqa: F821
     """Eigenfrequency (Hz) vs travel speed (km/h), one line per mode rank.
 
     Parameters
@@ -53,7 +63,7 @@ def campbell_figure(speeds_kmh, freqs_hz, *, title: str = "", ax=None, fmax_hz=N
     return fig
 
 
-def campbell_png(speeds_kmh, freqs_hz, *, title: str = "") -> bytes:
+def campbell_png(speeds_kmh: ArrayLike, freqs_hz: ArrayLike, *, title: str = "") -> bytes:
     """The Campbell figure of :func:`campbell_figure` as PNG bytes (for the viewer)."""
     plt = _plt()
     fig = campbell_figure(speeds_kmh, freqs_hz, title=title)
@@ -63,7 +73,14 @@ def campbell_png(speeds_kmh, freqs_hz, *, title: str = "") -> bytes:
     return buf.getvalue()
 
 
-def plot_green(t, g, response, excitation, path, title=""):
+def plot_green(
+    t: ArrayLike,
+    g: np.ndarray,
+    response: Sequence[tuple[int, str]],
+    excitation: Sequence[tuple[int, str]],
+    path: str | os.PathLike,
+    title: str = "",
+) -> str | os.PathLike:
     """Plot g_jl(t) for every (response, excitation) pair; t in s, g in m/(N s)."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -81,7 +98,9 @@ def plot_green(t, g, response, excitation, path, title=""):
     return path
 
 
-def plot_campbell(data, path, title=""):
+def plot_campbell(
+    data: Mapping[str, ArrayLike], path: str | os.PathLike, title: str = ""
+) -> str | os.PathLike:
     """Save :func:`campbell_figure` of :func:`contactsim.rolling.campbell`'s output as PNG."""
     plt = _plt()
     fig = campbell_figure(data["speeds_kmh"], data["frequencies_hz"], title=title)

@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 import os
 import time
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -443,27 +444,27 @@ def _info_markdown(a, stats: LogStats, speed, tyre_name: str) -> str:
 
 
 def log_result(
-    result,
+    result: SimulationResult | Mapping[str, Any],  # noqa: F821
     path: str | os.PathLike | None = None,
     *,
     spawn: bool = False,
-    recording=None,
+    recording: rerun.RecordingStream | None = None,  # noqa: F821
     frame_rate: float | None = 1000.0,
     decimate: int | None = None,
     max_frames: int | None = 2000,
-    tyre=None,
+    tyre: RollingModel | ModalBasis | RollingTyre | None = None,  # noqa: F821
     road_strip: RoadStrip | None = None,
     campbell: CampbellData | dict | None = None,
-    notes=(),
-    nodes=None,
+    notes: Iterable[str] = (),
+    nodes: Sequence[int] | dict[str, int] | None = None,
     disp_scale: float = 1.0,
     window_deg: float = 12.0,
     app_id: str = "contactsim",
     blueprint: bool = True,
     progress: bool = False,
-    road=None,
-    campbell_speeds_kmh=_UNSET,
-    campbell_modes=_UNSET,
+    road: Any = None,
+    campbell_speeds_kmh: Any = _UNSET,
+    campbell_modes: Any = _UNSET,
 ) -> LogStats:
     """Log a contact simulation to Rerun: an .rrd file, a spawned viewer, or both.
 

@@ -9,7 +9,10 @@ import numpy as np
 __all__ = ["plot_result"]
 
 
-def plot_result(result, path: str | os.PathLike | None = None):
+def plot_result(
+    result: SimulationResult,  # noqa: F821
+    path: str | os.PathLike | None = None,
+) -> matplotlib.figure.Figure:  # noqa: F821
     """Quick figure: total force, contact area, centroid x and the last force map.
 
     Parameters

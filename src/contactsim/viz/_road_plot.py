@@ -12,7 +12,7 @@ import numpy as np
 __all__ = ["plot_road"]
 
 
-def plot_road(data, path: str | Path) -> Path:
+def plot_road(data: RoadFigureData, path: str | Path) -> Path:  # noqa: F821
     """Write a PNG/PDF/SVG of a road figure: the first metre of the profile (mm), the MSD
     of every 100 mm segment (ISO 13473-1), and the texture level spectrum (dB re 1 um).
 
