@@ -8,6 +8,8 @@ non-uniform, so the transform is a trapezoidal quadrature in ``theta_ref``).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 __all__ = ["mode_table", "radial_family", "patch_size"]
@@ -32,7 +34,7 @@ def _outer_lines(basis, n_lines: int = 5):
     return [lines[i] for i in keep], y[keep]
 
 
-def mode_table(basis, n_max: int = 12, n_lines: int = 5):
+def mode_table(basis: ModalBasis, n_max: int = 12, n_lines: int = 5) -> list[dict[str, Any]]:  # noqa: F821
     """Classify each mode by circumferential wavenumber and dominant motion.
 
     Parameters
@@ -122,7 +124,11 @@ def _symmetry(basis, lines, ys, j) -> float:
     return best
 
 
-def radial_family(basis, n_max: int = 8, table=None) -> dict[int, float]:
+def radial_family(
+    basis: ModalBasis,  # noqa: F821
+    n_max: int = 8,
+    table: list[dict[str, Any]] | None = None,
+) -> dict[int, float]:
     """Lowest frequency (Hz) of the symmetric radial (n, 0) family for each n <= n_max."""
     table = table if table is not None else mode_table(basis, n_max=max(n_max, 12))
     fam: dict[int, float] = {}
@@ -132,7 +138,7 @@ def radial_family(basis, n_max: int = 8, table=None) -> dict[int, float]:
     return dict(sorted(fam.items()))
 
 
-def patch_size(basis, threshold: float = 1e-6) -> tuple[float, float]:
+def patch_size(basis: ModalBasis, threshold: float = 1e-6) -> tuple[float, float]:  # noqa: F821
     """Length (x) and width (y) of the contact patch of a loaded basis, m.
 
     The patch is the set of contact nodes whose static force exceeds ``threshold`` times

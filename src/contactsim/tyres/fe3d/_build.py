@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -63,7 +64,7 @@ def build_fe3d(
     progress: bool = True,
     return_info: bool = False,
     checkpoint: str | os.PathLike | None = None,
-):
+) -> ModalBasis | tuple[ModalBasis, dict[str, Any]]:  # noqa: F821
     """Build the loaded (or unloaded) 3D FE tyre and return its modal basis.
 
     Parameters

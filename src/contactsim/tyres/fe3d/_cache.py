@@ -80,7 +80,9 @@ def load_cached(key: str):
     return basis, info
 
 
-def cached_build_fe3d(rebuild: bool = False, progress: bool = True, **params):
+def cached_build_fe3d(
+    rebuild: bool = False, progress: bool = True, **params
+) -> tuple[ModalBasis, dict[str, Any]]:  # noqa: F821
     """``build_fe3d(**params, return_info=True)`` through the cache.
 
     Parameters

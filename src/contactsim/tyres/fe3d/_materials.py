@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._extras import require_felupe
 
@@ -107,9 +108,9 @@ class FibreNeoHooke:
         self,
         mu: float,
         fibre_modulus: float = 0.0,
-        directions=None,
+        directions: ArrayLike | None = None,
         compression_ratio: float = 1.0,
-    ):
+    ) -> None:
         fem = require_felupe()
 
         self.mu = float(mu)
@@ -130,7 +131,7 @@ class FibreNeoHooke:
         ef = self.fibre_modulus * np.where(i4 >= 1.0, 1.0, self.compression_ratio)
         return a, f, i4, ef
 
-    def gradient(self, x):
+    def gradient(self, x: list[np.ndarray]) -> list[np.ndarray]:
         """First Piola-Kirchhoff stress, Pa."""
         F, statevars = x[0], x[-1]
         P = self._rubber.gradient([F, statevars])[0]
@@ -139,7 +140,7 @@ class FibreNeoHooke:
             P = P + 0.5 * ef * (i4 - 1.0) * np.einsum("iqc,Jc->iJqc", f, a)
         return [P, statevars]
 
-    def hessian(self, x):
+    def hessian(self, x: list[np.ndarray]) -> list[np.ndarray]:
         """Material tangent dP/dF, Pa."""
         F, statevars = x[0], x[-1]
         A = self._rubber.hessian([F, statevars])[0]

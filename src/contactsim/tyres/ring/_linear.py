@@ -19,7 +19,7 @@ __all__ = ["ring_angles", "build_ring", "condensed_modes", "DEFAULT_CONTACT_HALF
 DEFAULT_CONTACT_HALF_ANGLE = float(np.radians(15.0))
 
 
-def ring_angles(n_elements: int, contact_refine=None) -> np.ndarray:
+def ring_angles(n_elements: int, contact_refine: tuple[float, float] | None = None) -> np.ndarray:
     """Node angles of the ring, rad, ascending in [-pi, pi), with a node at theta = 0.
 
     Parameters
@@ -168,7 +168,7 @@ def build_ring(
     params: RingParams | None = None,
     *,
     n_elements: int = 180,
-    contact_refine=None,
+    contact_refine: tuple[float, float] | None = None,
     contact_half_angle: float = DEFAULT_CONTACT_HALF_ANGLE,
     n_modes: int | None = None,
     max_frequency_hz: float | None = None,

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import time
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -179,7 +180,7 @@ def build_loaded_ring(
     load: float = 2750.0,
     *,
     n_elements: int = 90,
-    contact_refine=DEFAULT_LOADED_REFINE,
+    contact_refine: tuple[float, float] | None = DEFAULT_LOADED_REFINE,
     contact_half_angle: float = DEFAULT_CONTACT_HALF_ANGLE,
     n_modes: int | None = None,
     max_frequency_hz: float | None = None,
@@ -188,7 +189,7 @@ def build_loaded_ring(
     tol: float = 1e-9,
     return_info: bool = False,
     name: str = "builtin:ring-loaded",
-):
+) -> ModalBasis | tuple[ModalBasis, dict[str, Any]]:
     """Ring tyre statically loaded against a flat rigid road, linearised about that state.
 
     Parameters

@@ -77,6 +77,7 @@ small :math:`\Omega` the inextensible rotating-frame split of the pair is
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._params import RingParams
 
@@ -104,7 +105,7 @@ def _harmonics(n) -> np.ndarray:
     return arr.astype(np.int64)
 
 
-def inextensible_frequency(n, params: RingParams | None = None) -> np.ndarray:
+def inextensible_frequency(n: ArrayLike, params: RingParams | None = None) -> np.ndarray:
     r"""Natural frequency of the inextensible ring on the foundation, rad/s (spin 0).
 
     .. math::
@@ -178,7 +179,7 @@ def _rotating_roots(n: int, p: RingParams, spin: float) -> np.ndarray:
 
 
 def harmonic_frequencies(
-    n,
+    n: ArrayLike,
     params: RingParams | None = None,
     spin: float = 0.0,
     frame: str = "rotating",
