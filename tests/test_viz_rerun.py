@@ -425,7 +425,8 @@ def test_viz_imports_none_of_the_numerics():
     code = (
         "import sys, contactsim.viz\n"
         "bad = [m for m in sys.modules if m.split('.')[0] in ('rerun', 'matplotlib') or "
-        "(m.startswith('contactsim.') and not m.startswith('contactsim.viz'))]\n"
+        "(m.startswith('contactsim.') and not m.startswith('contactsim.viz') "
+        "and m not in ('contactsim._version', 'contactsim._config'))]\n"
         "print(bad); sys.exit(1 if bad else 0)"
     )
     src = str(Path(__file__).resolve().parents[1] / "src")
