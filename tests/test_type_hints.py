@@ -25,7 +25,7 @@ import contactsim
 #: areas (first name below ``contactsim`` of the module that *defines* the callable) not yet
 #: held to the rule, because another change is rewriting them; the lead empties this set
 #: once that work is merged
-NOT_YET: set[str] = {"basis", "roads"}
+NOT_YET: set[str] = set()
 
 
 def public_modules(package) -> list[str]:

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from numpy.typing import ArrayLike
 
 __all__ = ["ModalBasis", "BasisError", "node_angles", "check_file_signature", "UNREADABLE_ERRORS"]
 
@@ -344,7 +345,7 @@ class ModalBasis:
             raise BasisError(f"node id {node_id} out of range [0, {self.n_nodes})")
         return self.nodes[int(node_id)].copy()
 
-    def nearest_node(self, position, *, among=None) -> int:
+    def nearest_node(self, position: ArrayLike, *, among: ArrayLike | None = None) -> int:
         """Id of the node nearest to ``position`` (m, static configuration).
 
         Parameters
