@@ -20,6 +20,8 @@ SUBCOMMANDS = [
     "build_tyre",
     "view",
     "report",
+    "import",
+    "check_basis",
 ]
 
 

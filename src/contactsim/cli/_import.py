@@ -1,0 +1,285 @@
+"""``contactsim import``: a foreign FE model or measured modes to a ModalBasis file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ._main import CLIError
+
+__all__ = ["register", "FORMATS"]
+
+#: format -> what FILES it takes (for --help and the errors)
+FORMATS = {
+    "calculix": "JOB.frd [JOB.dat] JOB_mat.mas [loaded.csv] (the .dof next to the .mas)",
+    "matrices": "K.{mtx,npz,sti} M.{mtx,npz,mas} DOFS.{dof,csv} NODES.{inp,csv}",
+    "abaqus": "JOB_STIF1.mtx JOB_MASS1.mtx JOB.inp [JOB.dat]",
+    "nastran": "MATRICES.{pch,op4} BULK.{bdf,dat,blk} (DMIG KAAX/MAAX; OP4 needs --dofs)",
+    "uff": "MODES.{uff,unv} MASS.csv (node,mass per line)",
+    "ansys": "FILE.rst FILE.full",
+}
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "import",
+        help="import a foreign FE model or measured modes as a ModalBasis (.h5)",
+        description="Read a tyre's modes (or K and M, solved here) from CalculiX, Abaqus, "
+        "Nastran, Ansys, UFF or plain matrices, map units and axes to contactsim's frame "
+        "(SI; x forward, y axle, z up), check the mass normalisation and write a basis. "
+        "FILES per format: "
+        + "; ".join(f"{k}: {v}" for k, v in FORMATS.items())
+        + ". Then: contactsim check-basis BASIS.",
+    )
+    p.add_argument("format", metavar="FORMAT", choices=sorted(FORMATS), help=", ".join(FORMATS))
+    p.add_argument("files", metavar="FILES", nargs="+", help="input files (see above)")
+    p.add_argument("--out", required=True, help="output basis file (.h5 or .npz)")
+    p.add_argument(
+        "--units",
+        default=None,
+        help="the files' consistent unit system: m-kg-s (default, assumed with a warning), "
+        "mm-t-s, mm-kg-ms, mm-g-ms, m-t-s, in-lbf-s",
+    )
+    p.add_argument(
+        "--axis",
+        default=None,
+        help="axle direction in the files' frame: x, y, z, -x, ... or ax,ay,az "
+        "(default: detected from the fixed rim nodes)",
+    )
+    p.add_argument(
+        "--centre",
+        default=None,
+        help="a point on the axle, cx,cy,cz in file units (default: detected)",
+    )
+    p.add_argument(
+        "--down",
+        default=None,
+        help="direction from the axle to the road in the files' frame (default -z; -y if the "
+        "axle is z)",
+    )
+    p.add_argument(
+        "--n-modes", type=int, default=100, help="modes to solve for K/M formats (default 100)"
+    )
+    p.add_argument(
+        "--contact-half-angle",
+        type=float,
+        default=15.0,
+        help="half-angle of the tread zone searched for contact nodes, deg (default 15)",
+    )
+    p.add_argument(
+        "--loaded",
+        action="store_true",
+        help="calculix: take the deformed positions and the road's reaction force from the "
+        "static step before the frequency step (a loaded basis)",
+    )
+    p.add_argument("--name", default="", help="basis name")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def _vec(text: str | None, option: str):
+    if text is None:
+        return None
+    parts = [s for s in text.replace(" ", "").split(",") if s]
+    if len(parts) == 1:
+        return parts[0]
+    try:
+        v = [float(s) for s in parts]
+    except ValueError:
+        raise CLIError(f"{option} {text!r}: give x, y, z, -x, ... or three numbers a,b,c") from None
+    if len(v) != 3:
+        raise CLIError(f"{option} {text!r}: three numbers needed, got {len(v)}")
+    return v
+
+
+def _by_suffix(files: list[Path], fmt: str) -> dict[str, list[Path]]:
+    out: dict[str, list[Path]] = {}
+    for f in files:
+        if not f.exists():
+            raise CLIError(f"{fmt}: file {str(f)!r} does not exist")
+        out.setdefault(f.suffix.lower(), []).append(f)
+    return out
+
+
+def _one(groups: dict[str, list[Path]], fmt: str, *suffixes: str, required: bool = True):
+    found = [f for s in suffixes for f in groups.get(s, [])]
+    if len(found) > 1:
+        raise CLIError(f"{fmt}: more than one {'/'.join(suffixes)} file: {found}")
+    if not found:
+        if required:
+            raise CLIError(f"{fmt}: no {'/'.join(suffixes)} file among FILES ({FORMATS[fmt]})")
+        return None
+    return found[0]
+
+
+def _read_nodes(path: Path):
+    import numpy as np
+
+    from ..importers import read_inp_nodes
+
+    if path.suffix.lower() == ".inp":
+        return read_inp_nodes(path)
+    a = np.loadtxt(path, delimiter=",", ndmin=2, comments="#")
+    if a.shape[1] != 4:
+        raise CLIError(f"{path}: nodes CSV needs 4 columns id,x,y,z")
+    return a[:, 0].astype(np.int64), a[:, 1:4]
+
+
+def _read_dofs(path: Path):
+    import numpy as np
+
+    from ..importers import read_matrix_storage
+
+    if path.suffix.lower() == ".dof":
+        return read_matrix_storage(path)["dofs"]
+    a = np.loadtxt(path, delimiter=",", ndmin=2, comments="#")
+    if a.shape[1] != 2:
+        raise CLIError(f"{path}: DOF CSV needs 2 columns node,direction (1-3)")
+    return a.astype(np.int64)
+
+
+def _read_matrix(path: Path, n: int | None = None):
+    from ..importers import read_sparse
+
+    return read_sparse(path, size=n)
+
+
+def _build(args, files: list[Path], common: dict):
+    import numpy as np
+
+    from .. import importers as im
+
+    fmt = args.format
+    g = _by_suffix(files, fmt)
+    if fmt == "calculix":
+        frd = _one(g, fmt, ".frd")
+        csv = _one(g, fmt, ".csv", required=False)
+        if csv is not None and args.loaded:
+            raise CLIError("calculix: give either --loaded (static step in the frd) or a CSV")
+        loaded = csv if csv is not None else bool(args.loaded)
+        return im.from_calculix(
+            frd,
+            dat=_one(g, fmt, ".dat", required=False),
+            mas=_one(g, fmt, ".mas"),
+            loaded=loaded,
+            **common,
+        )
+    if args.loaded:
+        raise CLIError(f"--loaded is for calculix; {fmt} imports unloaded")
+    if fmt == "matrices":
+        if len(files) != 4:
+            raise CLIError(f"matrices: FILES are {FORMATS[fmt]}")
+        k, m, dof, nodes = files
+        dofs = _read_dofs(dof)
+        ids, xyz = _read_nodes(nodes)
+        return im.from_matrices(
+            xyz,
+            _read_matrix(k, dofs.shape[0]),
+            _read_matrix(m, dofs.shape[0]),
+            dofs,
+            args.n_modes,
+            node_ids=ids,
+            files=tuple(str(f) for f in files),
+            **common,
+        )
+    if fmt == "abaqus":
+        mtx = g.get(".mtx", [])
+        stif = [f for f in mtx if "STIF" in f.name.upper()]
+        mass = [f for f in mtx if "MASS" in f.name.upper()]
+        if len(stif) != 1 or len(mass) != 1:
+            raise CLIError(f"abaqus: need one *STIF*.mtx and one *MASS*.mtx ({FORMATS[fmt]})")
+        dat = _one(g, fmt, ".dat", required=False)
+        return im.from_abaqus(
+            stif[0],
+            mass[0],
+            _one(g, fmt, ".inp"),
+            dat,
+            n_modes=None if dat is not None else args.n_modes,
+            **common,
+        )
+    if fmt == "nastran":
+        mats = _one(g, fmt, ".pch", ".op4")
+        bulk = _one(g, fmt, ".bdf", ".dat", ".blk", ".nas")
+        return im.from_nastran(mats, bulk, n_modes=args.n_modes, **common)
+    if fmt == "uff":
+        uff = _one(g, fmt, ".uff", ".unv")
+        mcsv = _one(g, fmt, ".csv")
+        a = np.loadtxt(mcsv, delimiter=",", ndmin=2, comments="#")
+        d = im.read_uff(uff)
+        mass = np.zeros(d["ids"].size)
+        pos = {int(i): k for k, i in enumerate(d["ids"])}
+        for nid, mm in a[:, :2]:
+            if int(nid) not in pos:
+                raise CLIError(f"{mcsv}: node {int(nid)} is not in {uff}")
+            mass[pos[int(nid)]] = mm
+        return im.from_uff(uff, mass, **common)
+    if fmt == "ansys":
+        return im.from_ansys(_one(g, fmt, ".rst"), _one(g, fmt, ".full"), **common)
+    raise CLIError(f"unknown format {fmt!r}")  # argparse choices prevent it
+
+
+def run(args) -> int:
+    import warnings
+
+    from ..basis import BasisError
+    from ..importers import BasisImportWarning, MissingReaderError, import_info
+    from ._common import check_output_path, emit_json
+
+    out = check_output_path(args.out, "--out")
+    if out.suffix not in (".h5", ".hdf5", ".npz"):
+        raise CLIError(f"--out {args.out}: use a .h5 or .npz file name")
+    common = dict(
+        units=args.units,
+        axis=_vec(args.axis, "--axis"),
+        centre=_vec(args.centre, "--centre"),
+        down=_vec(args.down, "--down"),
+        contact_half_angle_deg=args.contact_half_angle,
+        name=args.name,
+    )
+    if isinstance(common["centre"], str):
+        raise CLIError(f"--centre {args.centre!r}: three numbers cx,cy,cz needed")
+    files = [Path(f) for f in args.files]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", BasisImportWarning)
+        try:
+            basis = _build(args, files, common)
+        except MissingReaderError as exc:
+            raise CLIError(str(exc)) from None
+        except BasisError as exc:
+            raise CLIError(" ".join(str(exc).split())) from None
+    basis.save(out)
+    rec = import_info(basis)
+    summary = {
+        "out": str(out),
+        "format": args.format,
+        "n_nodes": basis.n_nodes,
+        "n_modes": basis.n_modes,
+        "frequencies_hz": basis.frequencies_hz.tolist(),
+        "mass_normalisation_error": rec.get("normalisation", {}).get("raw_error"),
+        "mass_normalisation_error_repaired": basis.normalisation_error(),
+        "n_lines": len(basis.lines()),
+        "contact_candidates": 0 if basis.contact_nodes is None else int(basis.contact_nodes.size),
+        "is_loaded": basis.is_loaded,
+        "load_N": basis.load_N,
+        "units": rec.get("units"),
+        "axis": rec.get("axis"),
+        "warnings": list(rec.get("warnings", []))
+        + [str(w.message) for w in caught if not issubclass(w.category, BasisImportWarning)],
+    }
+    if args.json:
+        emit_json(summary)
+        return 0
+    f = basis.frequencies_hz
+    print(
+        f"{out}: {basis.n_nodes} nodes, {basis.n_modes} modes {f[0]:.2f}..{f[-1]:.2f} Hz, "
+        f"{summary['n_lines']} lines, {summary['contact_candidates']} contact candidates"
+        + (f", loaded {basis.load_N:.1f} N" if basis.is_loaded else "")
+    )
+    print(
+        f"  units {summary['units']}, axle {summary['axis']}; mass normalisation "
+        f"{summary['mass_normalisation_error']:.2e} as read, "
+        f"{summary['mass_normalisation_error_repaired']:.1e} written"
+    )
+    for w in summary["warnings"]:
+        print(f"  warning: {w}")
+    print(f"  next: contactsim check-basis {out}")
+    return 0
