@@ -57,10 +57,11 @@ def read_nastran_matrices(
     path = Path(path)
     if path.suffix.lower() == ".op4":
         op4 = require("pyyeti.nastran.op4", "nastran", "reading OP4 files")
-        mats = op4.read(str(path))
-        missing = [k for k in (stiffness, mass) if k not in mats]
+        mats = {str(k).upper(): v for k, v in op4.read(str(path)).items()}
+        missing = [k for k in (stiffness, mass) if k.upper() not in mats]
         if missing:
             raise BasisError(f"{path}: no matrix {missing[0]!r}; it holds {sorted(mats)}")
+        stiffness, mass = stiffness.upper(), mass.upper()
         if dofs is None:
             raise BasisError(f"{path}: OP4 matrices carry no DOF labels; pass dofs=")
         return (
@@ -69,11 +70,12 @@ def read_nastran_matrices(
             np.asarray(dofs, dtype=np.int64),
         )
     bulk = require("pyyeti.nastran.bulk", "nastran", "reading Nastran files")
-    d = bulk.rddmig(str(path), [stiffness, mass], square=True)
-    missing = [k for k in (stiffness, mass) if k not in d]
+    d = bulk.rddmig(str(path), square=True)
+    d = {str(k).upper(): v for k, v in d.items()}  # pyyeti lower-cases the names
+    missing = [k for k in (stiffness, mass) if k.upper() not in d]
     if missing:
-        raise BasisError(f"{path}: no DMIG {missing[0]!r}")
-    K, M = d[stiffness], d[mass]
+        raise BasisError(f"{path}: no DMIG {missing[0]!r}; it holds {sorted(d)}")
+    K, M = d[stiffness.upper()], d[mass.upper()]
     idx = K.index.union(M.index)
     K = K.reindex(index=idx, columns=idx, fill_value=0.0)
     M = M.reindex(index=idx, columns=idx, fill_value=0.0)
