@@ -304,7 +304,7 @@ def build_basis(
         how_centre = "given"
     elif c_rim is not None:
         c = c_rim
-        how_centre = "centroid of the fixed rim nodes"
+        how_centre = "circle fit of the fixed rim nodes"
     else:
         c = np.zeros(3)
         how_centre = "assumed at the origin"

@@ -130,17 +130,18 @@ def frame_rotation(axis: ArrayLike, down: ArrayLike | None = None) -> np.ndarray
 def detect_axis(rim_xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Axle direction and centre from the fixed rim nodes (file frame).
 
-    The rim nodes of a 360 deg tyre lie on circles about the axle: their centroid is on the
-    axle and the axle is the direction of least spread when the rim is narrower than its
-    diameter. The direction is signed to point along the positive global axis it is
-    closest to.
+    The rim nodes of a 360 deg tyre lie on circles about the axle: the axle is the direction
+    of least spread when the rim is narrower than its diameter, and the centre is the mean
+    of circle fits (one per axial station) in the plane across it, so a finer mesh on one
+    side does not pull it off the axle. The direction is signed to point along the positive
+    global axis it is closest to.
 
     Returns
     -------
     axis : (3,) ndarray
         Unit vector.
     centre : (3,) ndarray
-        Centroid of the rim nodes (file units).
+        A point on the axle, at the rim nodes' mean axial position (file units).
 
     Raises
     ------
@@ -161,4 +162,24 @@ def detect_axis(rim_xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         )
     a = v[:, 0]
     k = int(np.argmax(np.abs(a)))
-    return (a if a[k] > 0 else -a), c
+    a = a if a[k] > 0 else -a
+    # the centroid is off the axle where the mesh is finer on one side (a refined contact
+    # zone): fit circles in the plane across the axle, one per axial station (Kasa fit)
+    e1, e2 = v[:, 1], v[:, 2]
+    q = p - c
+    uu, vv, ss = q @ e1, q @ e2, q @ a
+    tol = 1e-4 * float(np.max(np.hypot(uu, vv)))
+    order = np.argsort(ss)
+    groups = np.split(order, np.flatnonzero(np.diff(ss[order]) > tol) + 1)
+    centres, weights = [], []
+    for g in groups:
+        if g.size < 3:
+            continue
+        A = np.column_stack([2 * uu[g], 2 * vv[g], np.ones(g.size)])
+        sol, *_ = np.linalg.lstsq(A, uu[g] ** 2 + vv[g] ** 2, rcond=None)
+        centres.append(sol[:2])
+        weights.append(g.size)
+    if centres:
+        cu, cv = np.average(np.array(centres), axis=0, weights=weights)
+        c = c + cu * e1 + cv * e2
+    return a, c
