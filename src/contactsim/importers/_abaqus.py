@@ -4,8 +4,9 @@ the generalised masses) checked against the solution.
 
 Abaqus normalises modes to unit maximum displacement by default, not to mass: mode shapes
 from Abaqus are rescaled by the table's generalised mass (:func:`normalise_modes`).
-``.odb`` files need Abaqus' own Python: ``examples/abaqus/export_odb.py`` writes the
-``.mtx``/``.dat`` this reader takes (not tested here: no Abaqus on the test machines).
+``.odb`` files need Abaqus' own Python: ``examples/abaqus/export_odb.py`` (run by
+``abaqus python``; not tested here, no Abaqus on the test machines) writes the modes with
+their generalised masses as UFF for :func:`contactsim.importers.from_uff`.
 """
 
 from __future__ import annotations
