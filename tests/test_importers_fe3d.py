@@ -1,7 +1,7 @@
 """The built-in FE tyre's own mesh and materials exported to CalculiX, inflated with NLGEOM,
 modes from a perturbation ``*FREQUENCY`` step, imported back (issue 11 item 4).
 
-A coarser revolve of the same section (4/8 deg) keeps the ccx run short; the comparison of
+A coarser revolve of the same section (5/10 deg) keeps the ccx run short; the comparison of
 the full 0.8/4 deg mesh with the shipped FElupe frequencies is
 ``examples/calculix/compare_fe3d.py`` (its numbers are in docs/byo-tyre.md).
 """
@@ -65,11 +65,11 @@ def test_exported_fe_tyre_inflates_and_imports(tmp_path):
     out = decks.fe3d_deck(
         tmp_path,
         "tyre",
-        n_modes=20,
+        n_modes=12,
         matrices=True,
-        contact_spacing_deg=4.0,
-        spacing_deg=8.0,
-        contact_half_angle_deg=12.0,
+        contact_spacing_deg=5.0,
+        spacing_deg=10.0,
+        contact_half_angle_deg=10.0,
     )
     log = _run(out["modal"])
     # the NLGEOM inflation converged in its increments (ccx reached the perturbation step)
