@@ -228,7 +228,8 @@ def test_kernels_equal_numpy_twins(monkeypatch, engine, lcp):
 @pytest.mark.parametrize("tread", ["winkler", "layer"])
 def test_complementarity_holds(tread):
     system, road = _texture_case()
-    r = simulate(system, road, duration=0.01, dt=1e-4, tread=tread)
+    # the oracle _gap rebuilds the static start's convolution (test_start.py: rolling)
+    r = simulate(system, road, duration=0.01, dt=1e-4, tread=tread, start="static")
     C_t = tread_compliance(system.grid, tread)
     gap = _gap(r, system, road, C_t)
     scale = np.max(np.abs(gap))

@@ -118,6 +118,16 @@ class RunParams:
     tyre_spec: str = ""
     #: road spec string the run was given ("" when it was given an object)
     road_spec: str = ""
+    # -- start and time-step stability (issue 10); defaults are what older files did --
+    #: initial state: "rolling" (road height and rate under every node) or "static"
+    start: str = "static"
+    #: True when a dt above the stability limit was allowed
+    allow_unstable_dt: bool = False
+    #: spectral radius of the contact system's step map at dt_s, dimensionless (None: not
+    #: checked)
+    stability_radius: float | None = None
+    #: largest stable dt found, s (None: not searched; it is searched when dt_s is unstable)
+    dt_stable_max_s: float | None = None
 
     def to_attrs(self) -> dict[str, str | int | float | bool]:
         """JSON- and HDF5-safe dict of the fields (None floats as NaN)."""

@@ -21,6 +21,7 @@ from ._grid import ContactGrid, road_heights
 from ._lcp import LCPError, LCPResult, solve_lcp
 from ._run import ENGINES, ContactSolveError, Run, prepare_run
 from ._simulate import simulate
+from ._stability import UnstableTimeStepError
 from ._static import static_compliance, static_contact
 from ._synthetic import synthetic_system
 from ._system import ContactSystem, contact_system
@@ -41,6 +42,7 @@ __all__ = [
     "LCPResult",
     "Run",
     "RunParams",
+    "UnstableTimeStepError",
     "check_poles",
     "contact_system",
     "foh_coefficients",

@@ -35,6 +35,8 @@ from ._kernel_args import (
     new_counters,
 )
 from ._lcp import lcp_method_code
+from ._stability import check_time_step
+from ._start import STARTS, PreHistory, road_rates, rolling_start
 from ._static import static_compliance, static_contact
 from ._system import ContactSystem, contact_system
 from ._tread import tread_compliance
@@ -133,6 +135,11 @@ class Run:
         Preallocated output rows (row 0 holds the static start).
     setup_s : float
         Wall time of the set-up, s (part of the result's ``runtime_s``).
+    prehistory : PreHistory or None
+        Displacement of the force ramp before t = 0 (rolling start) for the convolution
+        engines, added to the predictor through the road heights and to the outputs.
+    stability : StabilityReport or None
+        The time-step check (:mod:`._stability`).
     """
 
     params: RunParams
@@ -150,6 +157,8 @@ class Run:
     lcp_state: LCPState
     outputs: Outputs
     setup_s: float = 0.0
+    prehistory: PreHistory | None = None
+    stability: Any = None
     _executed: bool = field(default=False, repr=False)
 
     @property
@@ -274,7 +283,15 @@ class Run:
             while n < nt:
                 n1 = min(nt, n + chunk)
                 heights = road_heights(road, grid, t[n:n1], V, xi0)
-                status = kernel(n, n1, heights, *args)
+                # rolling start, convolution engines: the ramp before t = 0 (_start.py)
+                pre = None if self.prehistory is None else self.prehistory.displacement(n, n1)
+                if pre is not None:
+                    heights -= pre
+                try:
+                    status = kernel(n, n1, heights, *args)
+                finally:
+                    if pre is not None:
+                        out.U[n:n1] += pre
                 if status:
                     part = build(int(status))
                     raise ContactSolveError(
@@ -320,6 +337,8 @@ def prepare_run(
     lcp_max_iter: int | None = None,
     allow_coarse_dt: bool = False,
     steady_convective: bool = False,
+    start: str = "rolling",
+    allow_unstable_dt: bool = False,
     **tyre_kw,
 ) -> Run:
     """Validate the options and do all the set-up of a contact simulation.
@@ -339,10 +358,23 @@ def prepare_run(
     ValueError
         For invalid options, a road that does not cover the run, a time step too coarse
         for the grid, or a ``table`` that would need more than 2 GiB (pass ``history=``).
+    UnstableTimeStepError
+        (a ValueError) When ``dt`` is above the stability limit of the discretised contact
+        system (:mod:`._stability`), unless ``allow_unstable_dt``.
+
+    Notes
+    -----
+    ``start="rolling"`` (default) starts from the state of a tyre that has been rolling
+    over a road rising at its rate at t = 0 under every node; ``start="static"`` from
+    static equilibrium on the road at t = 0 (the former start, bit for bit). See
+    :mod:`._start`. ``allow_unstable_dt=True`` runs a dt whose step map has a spectral
+    radius above 1 (the check still runs and is recorded in ``params``).
     """
     t_start = time.perf_counter()
     if engine not in ENGINES:
         raise ValueError(f"unknown engine {engine!r}: use one of {', '.join(ENGINES)}")
+    if start not in STARTS:
+        raise ValueError(f"unknown start {start!r}: use one of {', '.join(STARTS)}")
     for name, v in (("duration", duration), ("dt", dt)):
         if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be a finite positive time in s, got {v!r}")
@@ -379,17 +411,28 @@ def prepare_run(
     )
     h0 = road_heights(road, grid, np.array([0.0]), V, xi0)[0]
     Cst = static_compliance(system)
-    f_s, road_z, sinfo = static_contact(
-        system,
-        Ct,
-        h0,
-        deflection=deflection,
-        load=load,
-        lcp="bpp",
-        tol=lcp_tol,
-        C_static=Cst,
-    )
+
+    def solve_static(h):
+        return static_contact(
+            system,
+            Ct,
+            h,
+            deflection=deflection,
+            load=load,
+            lcp="bpp",
+            tol=lcp_tol,
+            C_static=Cst,
+        )
+
+    f_s, road_z, sinfo = solve_static(h0)
     f0 = grid.f0
+    # -- rolling start (issue 10, _start.py): forces, rates and modal state at t = 0 --
+    rs = None
+    if start == "rolling":
+        hdot = road_rates(road, grid, V, float(xi0), dt)
+        if np.any(hdot != 0):
+            rs = rolling_start(system, Ct, Cst, h0, hdot, solve_static, first=(f_s, road_z, sinfo))
+            f_s, road_z, sinfo = rs.f, rs.road_z, rs.info
     df_s = f_s - f0
     u_s = Cst @ df_s
 
@@ -403,6 +446,10 @@ def prepare_run(
             "tread='none' the structure alone has almost no instantaneous compliance; use a "
             "tread model or a residual flexibility"
         )
+    # -- time-step stability (issue 10, _stability.py): the step map's spectral radius --
+    stab = check_time_step(
+        system, C - Cs, float(dt), f_s > 0, allow_unstable_dt=bool(allow_unstable_dt)
+    )
     code, method_name = lcp_method_code(lcp, C)
     max_iter = lcp_max_iter or (2 * nc + 50 if code == K.BPP else 100 * nc + 1000)
     u_off = np.zeros(nc) if system.u_offset is None else system.u_offset
@@ -427,7 +474,7 @@ def prepare_run(
         IT=np.zeros(nt, dtype=np.int64),
         progress=np.array([0], np.int64),
     )
-    outputs.F[0], outputs.U[0] = f_s, u_s
+    outputs.F[0], outputs.U[0] = f_s, (u_s if rs is None else rs.u)
     outputs.RES[0], outputs.IT[0] = sinfo["residual"], sinfo["iterations"]
     f = f_s.copy()
     lcp_state = LCPState(
@@ -455,6 +502,12 @@ def prepare_run(
         ct_diag=bool(np.count_nonzero(Ct - np.diag(ctd)) == 0),
     )
     state = _engine_state(engine, system, dt, E, c0, c1, df_s, u_s, Cs, hist_len)
+    prehistory = None
+    if rs is not None:
+        if engine == "recursive":
+            state.zr[:], state.zi[:] = rs.z0.real, rs.z0.imag
+        else:
+            prehistory = PreHistory(L=system.L, poles=system.poles, zeta=rs.zeta, dt=float(dt))
 
     params = RunParams(
         tyre=system.name,
@@ -488,6 +541,10 @@ def prepare_run(
         steady_convective=system.u_offset is not None,
         tyre_spec=tyre_spec,
         road_spec=road_spec,
+        start=start,
+        allow_unstable_dt=bool(allow_unstable_dt),
+        stability_radius=float(stab.radius),
+        dt_stable_max_s=stab.dt_max,
     )
     return Run(
         params=params,
@@ -496,7 +553,7 @@ def prepare_run(
         C_tread=Ct,
         C_static=Cst,
         f_static=f_s,
-        u_static=u_s,
+        u_static=u_s if rs is None else rs.u,
         static_info=sinfo,
         t=np.arange(nt) * dt,
         state=state,
@@ -505,6 +562,8 @@ def prepare_run(
         lcp_state=lcp_state,
         outputs=outputs,
         setup_s=time.perf_counter() - t_start,
+        prehistory=prehistory,
+        stability=stab,
     )
 
 

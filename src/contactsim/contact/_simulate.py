@@ -58,6 +58,8 @@ def simulate(
     chunk: int = 500,
     progress: Callable[[int, int], None] | None = None,
     steady_convective: bool = False,
+    start: str = "rolling",
+    allow_unstable_dt: bool = False,
     **tyre_kw,
 ) -> SimulationResult:  # noqa: F821
     """Roll a tyre over a road and solve the contact at every time step.
@@ -111,6 +113,15 @@ def simulate(
         Add the steady convective load of the static deformation (beyond the paper; off by
         default): with damping it moves the pressure centroid forward even on a flat road.
         Needs a ModalBasis (or a spec resolving to one).
+    start : {"rolling", "static"}
+        Initial state: "rolling" (default) accounts for the road's height and rate under
+        every node, so a smooth road starts without a transient; "static" is static
+        equilibrium on the road at t = 0 (the former start). See
+        :mod:`contactsim.contact._start`.
+    allow_unstable_dt : bool
+        Run a dt above the stability limit of the discretised contact system (the spectral
+        radius of its step map exceeds 1, :mod:`contactsim.contact._stability`); refused
+        by default with the largest safe dt named.
     **tyre_kw
         Options for building a ``RollingTyre`` (alpha 1/s, beta s, damping_form, ...).
 
@@ -148,6 +159,8 @@ def simulate(
         lcp_max_iter=lcp_max_iter,
         allow_coarse_dt=allow_coarse_dt,
         steady_convective=steady_convective,
+        start=start,
+        allow_unstable_dt=allow_unstable_dt,
         **tyre_kw,
     )
     return run.execute(progress=progress, chunk=chunk)

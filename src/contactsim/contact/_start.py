@@ -1,0 +1,195 @@
+"""The initial state of a run: the static start and the rolling start.
+
+``start="static"`` (the former behaviour): the tyre sits in static equilibrium on the road
+under the nodes at t = 0, as if the road had been at rest there for ever. Every node whose
+road is rising or falling then starts with the wrong velocity, a start-up transient.
+
+``start="rolling"`` (the default): the tyre has been rolling over a road that rose at the
+rate it has at t = 0, i.e. the force change ``df(t) = df_s + fdot t`` (N) for all t <= 0.
+This is exactly what the first-order hold integrates without error (a ramp is piecewise
+linear), so the FOH recursion starts on its own steady solution for a road with constant
+slope, and the remaining transient comes from the road's curvature only.
+
+Equations (CONVENTIONS section 5, ``g(t) = 2 Re(L diag(exp(s t)) R)``, ``Re s < 0``):
+
+- the modal state after the ramp, ``z(0) = int_{-inf}^0 exp(-s tau) R df(tau) dtau``::
+
+      z_0 = -R df_s / s - R fdot / s^2
+
+  (the first term is the static start's state; ``u = 2 Re(L z)``);
+- the displacement at t = 0, ``u_0 = C_st df_s + D_1 fdot`` with the static compliance
+  ``C_st = -2 Re(L diag(1/s) R)`` and the lag compliance ``D_1 = -2 Re(L diag(1/s^2) R)``
+  (m s/N; ``-D_1`` is the first moment ``int t g(t) dt``);
+- the rates on the contact set A (nodes in contact at t = 0): the gap
+  ``b + u - h + C_tread df`` stays 0 while the road under node i rises at
+  ``hdot_i = V dh/dxi`` (m/s), so to first order in time::
+
+      (C_st + C_tread)_AA fdot_A = hdot_A,   fdot = 0 off A;
+
+- the forces at t = 0 solve the static LCP with the lag displacement ``D_1 fdot`` moved to
+  the road side (``h_0 - D_1 fdot``); the two are iterated until the contact set holds
+  (two or three passes).
+
+The convolution engines (``direct``, ``table``) keep the ramp before t = 0 out of their
+history buffers: its displacement at step n, ``p_n = 2 Re(L diag(exp(s t_n)) zeta)`` with
+``zeta = -R fdot / s^2``, is added to the predictor through the road heights (the gap has
+``ubar - h``) and to the output displacement (:class:`PreHistory`), so the three engines
+agree as they do with the static start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._grid import road_heights
+from ._system import ContactSystem
+
+__all__ = ["STARTS", "PreHistory", "RollingStart", "road_rates", "rolling_start"]
+
+STARTS = ("rolling", "static")
+
+
+def road_rates(road, grid, speed: float, xi0: float, dt: float) -> np.ndarray:
+    """Rate ``V dh/dxi`` (m/s) of the road under every contact node at t = 0, by the
+    second-order one-sided difference over the first two steps (no road before t = 0 is
+    sampled): ``(-3 h(0) + 4 h(dt) - h(2 dt)) / (2 dt)``."""
+    h = road_heights(road, grid, np.array([0.0, dt, 2.0 * dt]), speed, xi0)
+    return (-3.0 * h[0] + 4.0 * h[1] - h[2]) / (2.0 * dt)
+
+
+def lag_compliance(system: ContactSystem) -> np.ndarray:
+    """``D_1 = -2 Re(L diag(1/s^2) R)``, (nc, nc) m s/N (module docstring)."""
+    return -2.0 * np.real((system.L / system.poles**2) @ system.R)
+
+
+@dataclass(eq=False)
+class RollingStart:
+    """The rolling start's initial state.
+
+    Attributes
+    ----------
+    f : (nc,) array
+        Contact forces at t = 0, N.
+    fdot : (nc,) array
+        Their rates, N/s.
+    u : (nc,) array
+        Displacement at t = 0 from the basis' static state, ``C_st df + D_1 fdot``, m.
+    u_static : (nc,) array
+        Its static part ``C_st df``, m.
+    z0 : (m,) complex array
+        Modal state at t = 0.
+    zeta : (m,) complex array
+        Modal state of the ramp alone, ``-R fdot / s^2`` (the pre-history).
+    info : dict
+        The static LCP's ``iterations``, ``residual`` (m), ``method`` and the start's
+        ``passes``.
+    road_z : float
+        Road plane used, m.
+    """
+
+    f: np.ndarray
+    fdot: np.ndarray
+    u: np.ndarray
+    u_static: np.ndarray
+    z0: np.ndarray
+    zeta: np.ndarray
+    info: dict
+    road_z: float
+
+
+def rolling_start(
+    system: ContactSystem,
+    C_tread: np.ndarray,
+    C_static: np.ndarray,
+    h0: np.ndarray,
+    hdot: np.ndarray,
+    solve_static,
+    *,
+    first: tuple | None = None,
+    max_passes: int = 5,
+) -> RollingStart:
+    """The rolling start (module docstring).
+
+    Parameters
+    ----------
+    system : ContactSystem
+        The tyre at its speed.
+    C_tread, C_static : (nc, nc) arrays
+        Tread and static structural compliances, m/N.
+    h0, hdot : (nc,) arrays
+        Road heights (m) and their rates (m/s) under the nodes at t = 0.
+    solve_static : callable(h) -> (f, road_z, info)
+        The set-up's static contact solve on road heights ``h`` (m).
+    first : tuple, optional
+        ``solve_static(h0)`` if the caller has it already (the static start).
+    max_passes : int
+        Cap on the static-solve / rate passes.
+    """
+    f0 = system.grid.f0
+    D1 = lag_compliance(system)
+    Cfull = C_static + C_tread
+    shift = np.zeros_like(h0)
+    fdot = np.zeros_like(h0)
+    act_prev = None
+    passes = 0
+    for passes in range(1, max_passes + 1):
+        if passes == 1 and first is not None:
+            f, road_z, info = first
+        else:
+            f, road_z, info = solve_static(h0 - shift)
+        act = f > 0
+        if act_prev is not None and np.array_equal(act, act_prev):
+            break
+        A = np.flatnonzero(act)
+        fdot = np.zeros_like(h0)
+        if A.size:
+            fdot[A] = np.linalg.solve(Cfull[np.ix_(A, A)], hdot[A])
+        shift = D1 @ fdot
+        act_prev = act
+    df = f - f0
+    u_static = C_static @ df
+    R, s = system.R, system.poles
+    zeta = -(R @ fdot) / s**2
+    z0 = -(R @ df) / s + zeta
+    info = dict(info, passes=passes)
+    return RollingStart(
+        f=f,
+        fdot=fdot,
+        u=u_static + D1 @ fdot,
+        u_static=u_static,
+        z0=z0,
+        zeta=zeta,
+        info=info,
+        road_z=float(road_z),
+    )
+
+
+@dataclass(eq=False)
+class PreHistory:
+    """Displacement at the steps of a run due to the force ramp before t = 0, for the
+    convolution engines: ``p_n = 2 Re(L diag(exp(s n dt)) zeta)`` (m).
+
+    Attributes
+    ----------
+    L : (nc, m) complex array
+        Left factors.
+    poles : (m,) complex array
+        Poles, 1/s.
+    zeta : (m,) complex array
+        Modal state of the ramp at t = 0.
+    dt : float
+        Time step, s.
+    """
+
+    L: np.ndarray
+    poles: np.ndarray
+    zeta: np.ndarray
+    dt: float
+
+    def displacement(self, n0: int, n1: int) -> np.ndarray:
+        """``p_n`` for the rows ``n0 <= n < n1``, (n1 - n0, nc) m."""
+        t = np.arange(n0, n1) * self.dt
+        Z = np.exp(np.outer(t, self.poles)) * self.zeta
+        return 2.0 * np.real(Z @ self.L.T)

@@ -1,0 +1,147 @@
+"""The rolling start (issue 10, item 5): the initial state accounts for the road's height
+and its rate under every node; ``start="static"`` keeps the former start."""
+
+import numpy as np
+import pytest
+
+from contact_helpers import Flat, Table
+from contactsim.contact import prepare_run, simulate
+from contactsim.contact._start import lag_compliance, road_rates
+from contactsim.contact._static import static_compliance, static_contact
+from contactsim.contact._synthetic import synthetic_system
+from contactsim.contact._tread import tread_compliance
+
+
+class Ramp:
+    """A road of constant slope, h = slope * xi (m)."""
+
+    xi_range = (-np.inf, np.inf)
+    name = "ramp"
+
+    def __init__(self, slope):
+        self.slope = slope
+
+    def height(self, xi, y):
+        return self.slope * np.asarray(xi) + 0.0 * np.asarray(y)
+
+
+class Sine:
+    """h = amp sin(2 pi xi / wl) (m)."""
+
+    xi_range = (-np.inf, np.inf)
+    name = "sine"
+
+    def __init__(self, amp, wl):
+        self.amp, self.wl = amp, wl
+
+    def height(self, xi, y):
+        return self.amp * np.sin(2 * np.pi * np.asarray(xi) / self.wl) + 0.0 * np.asarray(y)
+
+
+def _system(spin=40.0):
+    return synthetic_system(nx=9, ny=2, n_modes=10, spin=spin, load=700.0, seed=4)
+
+
+def test_static_start_is_the_static_equilibrium_on_the_road():
+    system = _system()
+    road = Ramp(2e-3)
+    run = prepare_run(system, road, duration=1e-3, dt=1e-4, start="static")
+    Ct = tread_compliance(system.grid, "winkler")
+    h0 = road.height(system.grid.xy[:, 0] + run.params.xi0_m, 0.0)
+    f, _, _ = static_contact(system, Ct, h0, lcp="bpp")
+    np.testing.assert_array_equal(run.f_static, f)
+    df = f - system.grid.f0
+    z0 = -(system.R @ df) / system.poles
+    np.testing.assert_array_equal(run.state.zr, z0.real)
+    np.testing.assert_array_equal(run.state.zi, z0.imag)
+    assert run.params.start == "static"
+
+
+def test_rolling_equals_static_on_a_flat_road_bit_for_bit():
+    system = _system()
+    kw = dict(duration=3e-3, dt=1e-4)
+    a = simulate(system, Flat(), **kw)
+    b = simulate(system, Flat(), start="static", **kw)
+    np.testing.assert_array_equal(a.node_force, b.node_force)
+    np.testing.assert_array_equal(a.node_disp, b.node_disp)
+    assert a.run_params.start == "rolling" and b.run_params.start == "static"
+
+
+def test_road_rates_of_a_ramp():
+    system = _system()
+    V = system.speed
+    rates = road_rates(Ramp(3e-3), system.grid, V, 0.1, 1e-4)
+    np.testing.assert_allclose(rates, V * 3e-3, rtol=1e-12)
+
+
+@pytest.mark.parametrize("engine", ["recursive", "direct", "table"])
+def test_a_ramp_starts_on_its_steady_solution(engine):
+    """On a constant-slope road the forces of the rolling start are a ramp from t = 0 (the
+    FOH integrates a ramp exactly), while the static start rings."""
+    system = _system()
+    road = Ramp(5e-4)
+    dt, n = 1e-4, 40
+    roll = simulate(system, road, duration=n * dt, dt=dt, engine=engine)
+    stat = simulate(system, road, duration=n * dt, dt=dt, engine=engine, start="static")
+    A = roll.node_force[0] > 0
+    assert np.array_equal(roll.node_force[-1] > 0, A), "test premise: contact set holds"
+    Cfull = static_compliance(system) + tread_compliance(system.grid, "winkler")
+    hdot = system.speed * 5e-4
+    fdot = np.zeros(system.grid.nc)
+    fdot[A] = np.linalg.solve(Cfull[np.ix_(A, A)], np.full(A.sum(), hdot))
+    ramp = roll.node_force[0] + np.outer(roll.t, fdot)
+    scale = np.ptp(roll.total_force)
+    assert scale > 1.0, "test premise: the load rises"
+    err_roll = np.max(np.abs(roll.total_force - ramp.sum(axis=1)))
+    err_stat = np.max(np.abs(stat.total_force - stat.total_force[0] - roll.t * fdot.sum()))
+    assert err_roll < 1e-9 * scale
+    assert err_stat > 1e-3 * scale, "the static start has a transient here"
+    # the displacement at t = 0 carries the lag term D1 fdot
+    df = roll.node_force[0] - system.grid.f0
+    u0 = static_compliance(system) @ df + lag_compliance(system) @ fdot
+    np.testing.assert_allclose(roll.static_disp, u0, rtol=1e-10, atol=1e-15)
+
+
+def _transient(result, period_steps, n_periods):
+    """Largest difference of the total force over the first period from the same phase
+    ``n_periods`` periods later, relative to the peak-to-peak of that steady period."""
+    F = result.total_force
+    k = n_periods * period_steps
+    first = F[: period_steps + 1]
+    late = F[k : k + period_steps + 1]
+    return np.max(np.abs(first - late)) / np.ptp(late)
+
+
+def test_a_smooth_sine_starts_without_a_transient():
+    """A long run's steady part against its start: the rolling start's transient is below
+    1e-3 of the peak-to-peak, the static start's is not."""
+    system = _system(spin=40.0)  # V = 12 m/s
+    dt = 1e-4
+    wl = system.speed * 0.5  # a 2 Hz pass, quasi-static for modes from 50 Hz
+    period = int(round(0.5 / dt))
+    road = Sine(1e-3, wl)
+    kw = dict(duration=4 * period * dt, dt=dt, xi0=0.0)
+    roll = simulate(system, road, **kw)
+    stat = simulate(system, road, start="static", **kw)
+    t_roll = _transient(roll, period, 3)
+    t_stat = _transient(stat, period, 3)
+    assert t_roll < 1e-3, t_roll
+    assert t_stat > 3e-3, t_stat
+
+
+def test_engines_agree_with_a_rolling_start_and_a_short_history():
+    system = _system()
+    rng = np.random.default_rng(2)
+    x = np.arange(-0.5, 2.0, 1e-3)
+    road = Table(x, np.convolve(rng.normal(size=x.size), np.ones(8) / 8, mode="same") * 6e-4)
+    kw = dict(duration=0.006, dt=1e-4, history=20)
+    a = simulate(system, road, engine="direct", **kw)
+    b = simulate(system, road, engine="table", **kw)
+    scale = np.max(np.abs(a.node_force))
+    np.testing.assert_allclose(a.node_force, b.node_force, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(a.node_disp, b.node_disp, rtol=0, atol=1e-12)
+
+
+def test_unknown_start_is_refused():
+    with pytest.raises(ValueError, match="unknown start"):
+        prepare_run(_system(), Flat(), duration=1e-3, start="moving")
