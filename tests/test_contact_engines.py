@@ -284,7 +284,10 @@ def test_bad_inputs_give_clear_errors():
         simulate(system, Table(x, np.zeros_like(x)), duration=0.5, dt=1e-4)
     with pytest.raises(ValueError, match="too coarse"):
         simulate(system, Flat(), duration=0.01, dt=1e-3)
-    r = simulate(system, Flat(), duration=0.01, dt=1e-3, allow_coarse_dt=True)
+    # 1e-3 s is also above this system's stability limit (8.1e-4 s): allowed here
+    r = simulate(
+        system, Flat(), duration=0.01, dt=1e-3, allow_coarse_dt=True, allow_unstable_dt=True
+    )
     assert r.n_steps == 10
     with pytest.raises(ValueError, match="unstable pole"):
         synthetic_system(nx=4, ny=1, n_modes=6, alpha=-200.0, beta=0.0)

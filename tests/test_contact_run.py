@@ -35,7 +35,7 @@ def _same(a, b):
 def _legacy_case():
     """The run that wrote LEGACY (same code path as the file's writer)."""
     system = synthetic_system(nx=6, ny=1, n_modes=6, spin=30.0, load=500.0, seed=1)
-    return simulate(system, Cosine(1e-4, 0.05), duration=2e-3, dt=1e-4)
+    return simulate(system, Cosine(1e-4, 0.05), duration=2e-3, dt=1e-4, start="static")
 
 
 def _texture_case():
@@ -198,7 +198,9 @@ def test_file_of_the_first_version_still_loads(tmp_path):
     # the same dict keys as a file written today, and the typed parameters rebuilt
     newer = SimulationResult.load(new.save(tmp_path / "today.h5"))
     assert set(old.params) == set(newer.params)
-    assert old.run_params == new.run_params == newer.run_params
+    # the fields added since (issue 10) take their defaults in the old file
+    assert new.run_params == newer.run_params
+    assert old.run_params == dataclasses.replace(new.run_params, stability_radius=None)
     assert old.params["speed"] == old.run_params.speed_m_s == 9.0
     with pytest.raises(ValueError, match="lack"):
         RunParams.from_attrs({"dt_s": 1e-4})

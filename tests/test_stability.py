@@ -130,3 +130,29 @@ def test_allowed_unstable_dt_grows_and_the_safe_one_stays_bounded():
     f0 = safe.total_force[0]
     assert np.ptp(safe.total_force) < 0.2 * f0, np.ptp(safe.total_force)
     assert np.ptp(bad.total_force) > f0, np.ptp(bad.total_force)
+
+
+def test_short_history_warns_with_the_expected_error():
+    from contactsim.contact._stability import history_report
+
+    system = synthetic_system(nx=9, ny=2, n_modes=10, spin=40.0, load=700.0, seed=4)
+    long = history_report(system, 1e-4, 20000)
+    short = history_report(system, 1e-4, 30)
+    assert not long.short and long.energy_lost < 1e-6 and long.static_lost < 1e-3
+    assert short.short and 0 < short.energy_lost < 1 and short.static_lost > 0.1
+    # the envelope's decay matches the least damped mode's rate ln(100) / |Re s|
+    assert long.decay_s <= np.log(100) / np.min(-system.poles.real) * (1 + 1e-6)
+    with pytest.warns(RuntimeWarning, match="shorter than the decay"):
+        run = prepare_run(system, Flat(), duration=0.01, dt=1e-4, engine="table", history=30)
+    assert run.notes and "static compliance" in run.notes[0]
+    # the quasi-static error the message predicts is there: a slow load change is stiffer
+    from contact_helpers import Cosine
+
+    road = Cosine(2e-4, 5.0)
+    kw = dict(duration=0.05, dt=1e-4, engine="table", start="static")
+    full = simulate(system, road, **kw)
+    with pytest.warns(RuntimeWarning):
+        cut = simulate(system, road, history=30, **kw)
+    assert np.ptp(full.total_force) > 10.0, "test premise: the road loads the tyre"
+    rel = np.ptp(cut.total_force) / np.ptp(full.total_force) - 1
+    assert rel > 0.5 * short.static_lost, (rel, short.static_lost)

@@ -93,6 +93,20 @@ def register(subparsers) -> None:
         action="store_true",
         help="accept a step in which the road moves more than the contact grid spacing",
     )
+    # -- issue 10: start and time-step stability --
+    p.add_argument(
+        "--start",
+        choices=["rolling", "static"],
+        default="rolling",
+        help="initial state: rolling (default; the road's height and rate under every "
+        "node) or static (static equilibrium on the road at t = 0, the former start)",
+    )
+    p.add_argument(
+        "--allow-unstable-dt",
+        action="store_true",
+        help="run a --dt above the stability limit of the discretised contact system "
+        "(experts; refused by default, naming the largest safe dt)",
+    )
     p.add_argument(
         "--steady-convective",
         action="store_true",
@@ -188,9 +202,20 @@ def _setup(args, phase: list[str]):
         tread_thickness=args.tread_thickness_mm * 1e-3,
         lcp=args.lcp,
         allow_coarse_dt=args.allow_coarse_dt,
+        start=args.start,
+        allow_unstable_dt=args.allow_unstable_dt,
         **press,
     )
     run.params = dataclasses.replace(run.params, tyre_spec=str(args.tyre), road_spec=str(args.road))
+    for note in run.notes:
+        print(f"contactsim simulate: warning: {note}", file=sys.stderr)
+    stab = run.stability
+    if stab is not None and not stab.stable:
+        print(
+            f"contactsim simulate: warning: --dt {args.dt:g} is unstable (step-map spectral "
+            f"radius {stab.radius:.4g}); the largest safe dt is {stab.dt_max:.4g} s",
+            file=sys.stderr,
+        )
     _check_memory(run)
     step(f"loading the {args.engine} kernel (compiled once, then cached)")
     run.load_kernel()

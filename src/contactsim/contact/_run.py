@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
@@ -35,7 +36,7 @@ from ._kernel_args import (
     new_counters,
 )
 from ._lcp import lcp_method_code
-from ._stability import check_time_step
+from ._stability import check_time_step, history_report
 from ._start import STARTS, PreHistory, road_rates, rolling_start
 from ._static import static_compliance, static_contact
 from ._system import ContactSystem, contact_system
@@ -140,6 +141,8 @@ class Run:
         engines, added to the predictor through the road heights and to the outputs.
     stability : StabilityReport or None
         The time-step check (:mod:`._stability`).
+    notes : list of str
+        Warnings of the set-up (e.g. a short ``history``), for a CLI to print.
     """
 
     params: RunParams
@@ -159,6 +162,7 @@ class Run:
     setup_s: float = 0.0
     prehistory: PreHistory | None = None
     stability: Any = None
+    notes: list = field(default_factory=list)
     _executed: bool = field(default=False, repr=False)
 
     @property
@@ -457,6 +461,13 @@ def prepare_run(
     hist_len = nsteps if history is None else int(history)
     if engine != "recursive" and hist_len < 1:
         raise ValueError(f"history must be >= 1 step, got {history}")
+    # -- history guard (issue 10, _stability.py): a memory shorter than g's decay --
+    notes = []
+    if engine != "recursive" and history is not None:
+        hrep = history_report(system, float(dt), hist_len)
+        if hrep.short:
+            notes.append(hrep.message())
+            warnings.warn(hrep.message(), RuntimeWarning, stacklevel=2)
     if engine == "table":
         need = 8 * (hist_len + 1) * nc * nc
         if need > TABLE_MEMORY_LIMIT:
@@ -564,6 +575,7 @@ def prepare_run(
         setup_s=time.perf_counter() - t_start,
         prehistory=prehistory,
         stability=stab,
+        notes=notes,
     )
 
 

@@ -52,6 +52,7 @@ from ._system import ContactSystem
 
 __all__ = [
     "DENSE_MAX",
+    "HistoryReport",
     "POWER_STEPS",
     "POWER_TOL",
     "RADIUS_TOL",
@@ -59,6 +60,7 @@ __all__ = [
     "StepMap",
     "UnstableTimeStepError",
     "check_time_step",
+    "history_report",
     "largest_stable_dt",
     "spectral_radius",
     "step_map",
@@ -383,3 +385,85 @@ def check_time_step(
             dt_max=float(rep.dt_max),
         )
     return rep
+
+
+@dataclass(frozen=True)
+class HistoryReport:
+    """How much of the Green's function a convolution ``history`` keeps.
+
+    Attributes
+    ----------
+    decay_s : float
+        Time after which the envelope of g stays below 1 % of its peak, s (the incoherent
+        envelope ``sqrt(sum_r ||a_r||^2 exp(2 Re(s_r) t))``, ``a_r = L_r R_r`` the modal
+        terms, which decreases from its peak at t = 0).
+    history_s : float
+        The kept memory ``history * dt``, s.
+    energy_lost : float
+        Neglected fraction of the impulse-response energy ``int_T^inf ||g||_F^2 dt /
+        int_0^inf ||g||_F^2 dt`` (exact, from the modal form).
+    static_lost : float
+        Neglected fraction of the static compliance ``||int_T^inf g dt||_F / ||C_st||_F``:
+        the relative error of the quasi-static response (slow roads) to expect.
+    """
+
+    decay_s: float
+    history_s: float
+    energy_lost: float
+    static_lost: float
+
+    @property
+    def short(self) -> bool:
+        """True when the history is shorter than the decay of g to 1 % of its peak."""
+        return self.history_s < self.decay_s
+
+    def message(self) -> str:
+        """One line for a warning."""
+        return (
+            f"history = {self.history_s * 1e3:.4g} ms is shorter than the decay of the "
+            f"Green's function to 1 % of its peak ({self.decay_s * 1e3:.4g} ms): it drops "
+            f"{100 * self.static_lost:.3g} % of the static compliance (expect errors of that "
+            f"order in the slow response) and {100 * self.energy_lost:.3g} % of the "
+            "impulse-response energy; give a longer history or use the recursive engine"
+        )
+
+
+def _tail_energy(s, P, Q, T):
+    with np.errstate(over="ignore", invalid="ignore"):
+        sp = s[:, None] + s[None, :]
+        sq = s[:, None] + np.conj(s)[None, :]
+        e = P * np.exp(sp * T) / (-sp) + Q * np.exp(sq * T) / (-sq)
+    return float(2.0 * np.real(np.sum(e)))
+
+
+def history_report(system: ContactSystem, dt: float, history: int) -> HistoryReport:
+    """Check a convolution memory of ``history`` steps of ``dt`` (s) against the decay of
+    the contact nodes' Green's function ``g(t) = 2 Re(L diag(exp(s t)) R)``
+    (:class:`HistoryReport` for the measures)."""
+    from scipy.optimize import brentq
+
+    s, L, R = system.poles, system.L, system.R
+    T = float(history) * float(dt)
+    LL = L.T @ L
+    LLc = L.T @ np.conj(L)
+    RR = R @ R.T
+    RRc = R @ np.conj(R).T
+    P, Q = LL * RR, LLc * RRc
+    total = _tail_energy(s, P, Q, 0.0)
+    lost = _tail_energy(s, P, Q, T) / total if total > 0 else 0.0
+    w2 = np.real(np.diag(Q))  # ||a_r||_F^2
+    decay = -s.real
+
+    def env(t):
+        return math.log(np.sum(w2 * np.exp(-2.0 * decay * t))) - math.log(np.sum(w2) * 1e-4)
+
+    t_hi = 1e-6
+    while env(t_hi) > 0:
+        t_hi *= 2.0
+    t1 = float(brentq(env, 0.0, t_hi, xtol=1e-9, rtol=1e-6))
+    Cst = -2.0 * np.real((L / s) @ R)
+    tail = -2.0 * np.real((L * (np.exp(s * T) / s)) @ R)
+    static_lost = float(np.linalg.norm(tail) / np.linalg.norm(Cst))
+    return HistoryReport(
+        decay_s=t1, history_s=T, energy_lost=max(0.0, lost), static_lost=static_lost
+    )

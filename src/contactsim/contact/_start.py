@@ -188,8 +188,28 @@ class PreHistory:
     zeta: np.ndarray
     dt: float
 
+    #: rows per computed block: blocks start at multiples of it, so a row's value does not
+    #: depend on how a caller chunks the run (the same products, bit for bit)
+    block: int = 256
+
+    def _block(self, k: int) -> np.ndarray:
+        cache = self.__dict__.setdefault("_cache", {})
+        if k not in cache:
+            cache.clear()
+            t = np.arange(k * self.block, (k + 1) * self.block) * self.dt
+            Z = np.exp(np.outer(t, self.poles)) * self.zeta
+            cache[k] = 2.0 * np.real(Z @ self.L.T)
+        return cache[k]
+
     def displacement(self, n0: int, n1: int) -> np.ndarray:
         """``p_n`` for the rows ``n0 <= n < n1``, (n1 - n0, nc) m."""
-        t = np.arange(n0, n1) * self.dt
-        Z = np.exp(np.outer(t, self.poles)) * self.zeta
-        return 2.0 * np.real(Z @ self.L.T)
+        nb = self.block
+        rows = (
+            [
+                self._block(k)[max(n0 - k * nb, 0) : min(n1 - k * nb, nb)]
+                for k in range(n0 // nb, (n1 - 1) // nb + 1)
+            ]
+            if n1 > n0
+            else [np.zeros((0, self.L.shape[0]))]
+        )
+        return np.concatenate(rows, axis=0)
