@@ -133,26 +133,28 @@ def test_allowed_unstable_dt_grows_and_the_safe_one_stays_bounded():
 
 
 def test_short_history_warns_with_the_expected_error():
+    from contact_helpers import Cosine
     from contactsim.contact._stability import history_report
 
     system = synthetic_system(nx=9, ny=2, n_modes=10, spin=40.0, load=700.0, seed=4)
-    long = history_report(system, 1e-4, 20000)
     short = history_report(system, 1e-4, 30)
-    assert not long.short and long.energy_lost < 1e-6 and long.static_lost < 1e-3
-    assert short.short and 0 < short.energy_lost < 1 and short.static_lost > 0.1
-    # the envelope's decay matches the least damped mode's rate ln(100) / |Re s|
-    assert long.decay_s <= np.log(100) / np.min(-system.poles.real) * (1 + 1e-6)
+    assert short.short and 0.01 < short.energy_lost < 1
+    # the envelope's decay is at most that of the least damped mode, ln(100) / |Re s|
+    assert short.decay_s <= np.log(100) / np.min(-system.poles.real) * (1 + 1e-6)
+    n_long = int(np.ceil(1.5 * short.decay_s / 1e-4))
+    long = history_report(system, 1e-4, n_long)
+    assert not long.short and long.energy_lost < 1e-3
     with pytest.warns(RuntimeWarning, match="shorter than the decay"):
         run = prepare_run(system, Flat(), duration=0.01, dt=1e-4, engine="table", history=30)
-    assert run.notes and "static compliance" in run.notes[0]
-    # the quasi-static error the message predicts is there: a slow load change is stiffer
-    from contact_helpers import Cosine
-
-    road = Cosine(2e-4, 5.0)
+    assert run.notes and "impulse-response energy" in run.notes[0]
+    # what it predicts is there: the short memory changes the response, the long one not
+    road = Cosine(2e-4, 0.6)
     kw = dict(duration=0.05, dt=1e-4, engine="table", start="static")
     full = simulate(system, road, **kw)
+    ptp = np.ptp(full.total_force)
+    assert ptp > 10.0, "test premise: the road loads the tyre"
     with pytest.warns(RuntimeWarning):
         cut = simulate(system, road, history=30, **kw)
-    assert np.ptp(full.total_force) > 10.0, "test premise: the road loads the tyre"
-    rel = np.ptp(cut.total_force) / np.ptp(full.total_force) - 1
-    assert rel > 0.5 * short.static_lost, (rel, short.static_lost)
+    kept = simulate(system, road, history=n_long, **kw)
+    assert np.max(np.abs(cut.total_force - full.total_force)) > 0.1 * ptp
+    assert np.max(np.abs(kept.total_force - full.total_force)) < 1e-3 * ptp

@@ -464,7 +464,7 @@ def prepare_run(
     # -- history guard (issue 10, _stability.py): a memory shorter than g's decay --
     notes = []
     if engine != "recursive" and history is not None:
-        hrep = history_report(system, float(dt), hist_len)
+        hrep = history_report(system, float(dt), hist_len, f_s > 0)
         if hrep.short:
             notes.append(hrep.message())
             warnings.warn(hrep.message(), RuntimeWarning, stacklevel=2)

@@ -403,8 +403,10 @@ class HistoryReport:
         Neglected fraction of the impulse-response energy ``int_T^inf ||g||_F^2 dt /
         int_0^inf ||g||_F^2 dt`` (exact, from the modal form).
     static_lost : float
-        Neglected fraction of the static compliance ``||int_T^inf g dt||_F / ||C_st||_F``:
-        the relative error of the quasi-static response (slow roads) to expect.
+        Neglected fraction of the static compliance of the loaded patch,
+        ``|w^T (int_T^inf g dt) w| / |w^T C_st w|`` with ``w`` the indicator of the nodes
+        in contact (all nodes when not given): the relative error of the quasi-static
+        structural response (slow roads) to expect.
     """
 
     decay_s: float
@@ -422,10 +424,18 @@ class HistoryReport:
         return (
             f"history = {self.history_s * 1e3:.4g} ms is shorter than the decay of the "
             f"Green's function to 1 % of its peak ({self.decay_s * 1e3:.4g} ms): it drops "
-            f"{100 * self.static_lost:.3g} % of the static compliance (expect errors of that "
-            f"order in the slow response) and {100 * self.energy_lost:.3g} % of the "
-            "impulse-response energy; give a longer history or use the recursive engine"
+            f"{100 * self.energy_lost:.3g} % of the impulse-response energy (an RMS error of "
+            f"{100 * self.rms_error:.3g} % of the receptance over frequency) and "
+            f"{100 * self.static_lost:.3g} % of the patch's static compliance; give a longer "
+            "history or use the recursive engine"
         )
+
+    @property
+    def rms_error(self) -> float:
+        """Expected relative error of the receptance, ``sqrt(energy_lost)``: by Parseval
+        the relative L2 error of the truncated impulse response is the RMS relative error
+        of its transfer function over all frequencies."""
+        return math.sqrt(self.energy_lost)
 
 
 def _tail_energy(s, P, Q, T):
@@ -436,10 +446,13 @@ def _tail_energy(s, P, Q, T):
     return float(2.0 * np.real(np.sum(e)))
 
 
-def history_report(system: ContactSystem, dt: float, history: int) -> HistoryReport:
+def history_report(
+    system: ContactSystem, dt: float, history: int, active: np.ndarray | None = None
+) -> HistoryReport:
     """Check a convolution memory of ``history`` steps of ``dt`` (s) against the decay of
     the contact nodes' Green's function ``g(t) = 2 Re(L diag(exp(s t)) R)``
-    (:class:`HistoryReport` for the measures)."""
+    (:class:`HistoryReport` for the measures; ``active`` (nc,) bool, the nodes in
+    contact)."""
     from scipy.optimize import brentq
 
     s, L, R = system.poles, system.L, system.R
@@ -461,9 +474,11 @@ def history_report(system: ContactSystem, dt: float, history: int) -> HistoryRep
     while env(t_hi) > 0:
         t_hi *= 2.0
     t1 = float(brentq(env, 0.0, t_hi, xtol=1e-9, rtol=1e-6))
-    Cst = -2.0 * np.real((L / s) @ R)
-    tail = -2.0 * np.real((L * (np.exp(s * T) / s)) @ R)
-    static_lost = float(np.linalg.norm(tail) / np.linalg.norm(Cst))
+    wv = np.ones(L.shape[0]) if active is None or not np.any(active) else np.asarray(active, float)
+    lw, rw = wv @ L, R @ wv
+    cst = -2.0 * np.real(np.sum(lw * rw / s))
+    tail = -2.0 * np.real(np.sum(lw * rw * np.exp(s * T) / s))
+    static_lost = float(abs(tail) / abs(cst))
     return HistoryReport(
         decay_s=t1, history_s=T, energy_lost=max(0.0, lost), static_lost=static_lost
     )
