@@ -7,7 +7,11 @@ relative to the basis' static configuration (+z up); ``total_force`` (nt,) N;
 ``contact_area`` (nt,) m^2; ``residual`` (nt,) m, LCP natural residual; ``iterations``
 (nt,) LCP iterations (negative: the cap was hit); node data ``node_xy`` (nc, 2) m,
 ``node_z`` (nc,) m, ``node_area`` (nc,) m^2, ``node_ids`` (nc,), ``f0`` (nc,) N (static
-force of a loaded basis), ``static_disp`` (nc,) m; the run's parameters as attributes of
+force of a loaded basis), ``static_disp`` (nc,) m; with a moving axle (docs/axle.md) also
+``axle_disp`` (nt,) m, the rim's vertical displacement from the static start (+z up), and
+``suspension_force`` (nt,) N, the force of the suspension on the rim (the load it carries,
+positive down; optional datasets: None for a fixed axle and for older files); the run's
+parameters as attributes of
 the file (the ``params`` dict, keys of the first file version) and, typed, as attributes of
 the group ``run_params`` (:class:`RunParams`, NaN for an unset float).
 """
@@ -43,6 +47,8 @@ _ARRAYS = (
     "f0",
     "static_disp",
 )
+#: datasets a result may lack (a fixed axle, files written before the moving axle)
+_OPTIONAL_ARRAYS = ("axle_disp", "suspension_force")
 
 
 #: version of the ``run_params`` group's layout, stored as its ``version`` attribute
@@ -92,7 +98,8 @@ class RunParams:
     residual_flexibility: bool
     #: press-in depth of an unloaded basis beyond first touch, m (None: not given)
     deflection_m: float | None
-    #: static load of an unloaded basis, N (None: not given)
+    #: prescribed static load, N: the suspension's load with a moving axle, else the load an
+    #: unloaded basis was pressed to (None: not given)
     load_N: float | None
     #: height of the road plane the static contact sits on, m (+z up)
     road_z_m: float
@@ -118,6 +125,14 @@ class RunParams:
     tyre_spec: str = ""
     #: road spec string the run was given ("" when it was given an object)
     road_spec: str = ""
+    #: axle model: "suspension" (the rim moves on a suspension carrying load_N) or "fixed"
+    axle: str = "fixed"
+    #: rigid mass moving with the rim besides the tyre, kg (None: fixed axle)
+    unsprung_mass_kg: float | None = None
+    #: suspension spring rate at the wheel, N/m (None: fixed axle)
+    suspension_stiffness_N_m: float | None = None
+    #: suspension damper rate at the wheel, N s/m (None: fixed axle)
+    suspension_damping_N_s_m: float | None = None
 
     def to_attrs(self) -> dict[str, str | int | float | bool]:
         """JSON- and HDF5-safe dict of the fields (None floats as NaN)."""
@@ -254,6 +269,10 @@ class SimulationResult:
     params: dict[str, Any] = field(default_factory=dict)
     #: the typed parameters of the run (None for a result not made by ``simulate``)
     run_params: RunParams | None = None
+    #: (nt,) rim displacement from the static start, m (None: fixed axle / older file)
+    axle_disp: np.ndarray | None = None
+    #: (nt,) suspension force on the rim, N (None: fixed axle / older file)
+    suspension_force: np.ndarray | None = None
 
     @classmethod
     def from_arrays(
@@ -272,6 +291,8 @@ class SimulationResult:
         static_disp: ArrayLike | None = None,
         params: Mapping[str, Any] | None = None,
         run_params: RunParams | None = None,
+        axle_disp: ArrayLike | None = None,
+        suspension_force: ArrayLike | None = None,
     ) -> SimulationResult:
         """Build a result, deriving total force (N), contact area (m^2) and centroid (m)."""
         F = np.asarray(node_force, dtype=float)
@@ -299,6 +320,10 @@ class SimulationResult:
             static_disp=np.zeros(nc) if static_disp is None else np.asarray(static_disp, float),
             params=dict(params or {}),
             run_params=run_params,
+            axle_disp=None if axle_disp is None else np.asarray(axle_disp, dtype=float),
+            suspension_force=(
+                None if suspension_force is None else np.asarray(suspension_force, dtype=float)
+            ),
         )
 
     # ------------------------------------------------------------------ summaries
@@ -319,10 +344,22 @@ class SimulationResult:
 
     def summary(self) -> dict[str, float]:
         """Mean, peak and RMS total force (N), mean contact area (mm^2), runtime (s),
-        real-time factor (simulated time / runtime) and the number of steps."""
+        real-time factor (simulated time / runtime) and the number of steps; with a moving
+        axle also the axle model, the prescribed load (N), the mean suspension force (N)
+        and the mean and range of the axle displacement (mm)."""
         F = self.total_force
         runtime = float(self.params.get("runtime_s", float("nan")))
         sim_time = float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+        axle = {}
+        if self.axle_disp is not None and self.suspension_force is not None:
+            rp = self.run_params
+            axle = {
+                "axle": rp.axle if rp is not None else "suspension",
+                "load_N": float(rp.load_N) if rp is not None and rp.load_N else float("nan"),
+                "mean_suspension_force_N": float(np.mean(self.suspension_force)),
+                "mean_axle_disp_mm": float(np.mean(self.axle_disp) * 1e3),
+                "axle_disp_range_mm": float(np.ptp(self.axle_disp) * 1e3),
+            }
         return {
             "mean_force_N": float(np.mean(F)),
             "peak_force_N": float(np.max(F)),
@@ -332,6 +369,7 @@ class SimulationResult:
             "realtime_factor": sim_time / runtime if runtime > 0 else float("nan"),
             "steps": int(self.n_steps),
             "interrupted": self.interrupted,
+            **axle,
         }
 
     def third_octave_spectrum(
@@ -410,6 +448,9 @@ class SimulationResult:
             f.attrs["units"] = "SI: s, N, m, m^2"
             for k in _ARRAYS:
                 f.create_dataset(k, data=getattr(self, k))
+            for k in _OPTIONAL_ARRAYS:
+                if getattr(self, k) is not None:
+                    f.create_dataset(k, data=getattr(self, k))
             for k, v in self.params.items():
                 f.attrs[k] = (
                     v if isinstance(v, str | int | float | bool | np.generic) else (json.dumps(v))
@@ -453,6 +494,7 @@ class SimulationResult:
             if missing:
                 raise ValueError(f"{path} lacks dataset(s) {missing}: not a complete result")
             arrays = {k: f[k][()] for k in _ARRAYS}
+            arrays.update({k: f[k][()] for k in _OPTIONAL_ARRAYS if k in f})
             params = {}
             for k, v in f.attrs.items():
                 if k in ("contactsim_kind", "units"):

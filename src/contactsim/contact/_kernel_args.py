@@ -30,6 +30,7 @@ __all__ = [
     "LCP_MODE",
     "SINCE_REFRESH",
     "N_COUNTERS",
+    "Axle",
     "DirectState",
     "Gap",
     "LCPArgs",
@@ -37,6 +38,7 @@ __all__ = [
     "Outputs",
     "RecursiveState",
     "TableState",
+    "fixed_axle",
     "new_counters",
 ]
 
@@ -124,6 +126,58 @@ class Gap(NamedTuple):
     ctd: np.ndarray
     #: True when the tread compliance is diagonal (``u`` then comes from the gap)
     ct_diag: bool
+
+
+class Axle(NamedTuple):
+    """The moving axle (:mod:`._axle`): the rim translation and the suspension force as
+    outputs of the modal state, one value per output row. With ``active`` False (a fixed
+    axle) the kernels skip it and its arrays may be empty.
+
+    The rim translation of the suspended system is ``w = 2 Re(lw z)`` and its velocity
+    ``2 Re(lw diag(s) z)`` (a displacement has no feedthrough of the force). The table and
+    direct engines evaluate both as convolutions, ``w_n = wbase + sum_k hw_k . x_k`` with
+    the rows ``hw_k = 2 Re(lw diag(w_k) R)`` of the lag weights.
+    """
+
+    #: False: fixed axle, nothing to compute
+    active: bool
+    #: (m,) real part of the rim row lw (``w = 2 Re(lw z)``, m per unit modal state)
+    lwr: np.ndarray
+    #: (m,) imaginary part of lw
+    lwi: np.ndarray
+    #: (m,) real part of ``lw diag(s)`` (the rim velocity's row, 1/s)
+    lvr: np.ndarray
+    #: (m,) imaginary part of ``lw diag(s)``
+    lvi: np.ndarray
+    #: (K+1, nc) rim displacement per lagged force change (table), row 0 also used by
+    #: direct, m/N; (0, nc) for recursive
+    hw: np.ndarray
+    #: (K+1, nc) rim velocity per lagged force change, m/(N s); like ``hw``
+    hv: np.ndarray
+    #: rim displacement of the static start minus its instantaneous part (table, direct), m
+    wbase: float
+    #: rim velocity of the static start minus its instantaneous part (table, direct), m/s
+    vbase: float
+    #: rim coordinate of the static start, m (``disp`` is measured from it)
+    w_static: float
+    #: prescribed load: the suspension force at the static start, N
+    load: float
+    #: suspension spring rate, N/m
+    stiffness: float
+    #: suspension damper rate, N s/m
+    damping: float
+    #: (nt,) rim displacement from the static start, m, +z up (written)
+    disp: np.ndarray
+    #: (nt,) suspension force on the rim, N (positive pushes the rim down: the load it
+    #: carries; written)
+    force: np.ndarray
+
+
+def fixed_axle() -> Axle:
+    """The :class:`Axle` of a fixed axle (inactive, empty arrays)."""
+    e = np.zeros(0)
+    e2 = np.zeros((0, 0))
+    return Axle(False, e, e, e, e, e2, e2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, e, e)
 
 
 class RecursiveState(NamedTuple):

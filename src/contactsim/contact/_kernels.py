@@ -18,11 +18,13 @@ Shared conventions of the engine kernels (CONVENTIONS section 5), for output row
   set changes by a few nodes, Gauss-Seidel while it changes a lot).
 - ``LCPState.counters``: cache size, rank-one updates, stable steps, mode (0 bpp, 1 pgs),
   steps since the last fresh inverse, at the slots named in :mod:`._kernel_args`.
-- Engine kernels: ``kernel(n0, n1, heights, state, gap, lcp, ls, out)`` with ``heights``
-  (n1 - n0, nc) road heights under the nodes (m), ``state`` the engine's NamedTuple,
-  ``gap`` a :class:`Gap`, ``lcp`` an :class:`LCPArgs`, ``ls`` an :class:`LCPState` and
-  ``out`` the :class:`Outputs`. Return value: 0 when all rows were computed, else the row
-  at which the LCP failed. ``out.progress[0]`` holds the last completed row at every moment.
+- Engine kernels: ``kernel(n0, n1, heights, state, gap, lcp, ls, out, ax)`` with
+  ``heights`` (n1 - n0, nc) road heights under the nodes (m), ``state`` the engine's
+  NamedTuple, ``gap`` a :class:`Gap`, ``lcp`` an :class:`LCPArgs`, ``ls`` an
+  :class:`LCPState`, ``out`` the :class:`Outputs` and ``ax`` the :class:`Axle` (a moving
+  axle's rim is one more pole pair of the state; the kernels only write its outputs).
+  Return value: 0 when all rows were computed, else the row at which the LCP failed.
+  ``out.progress[0]`` holds the last completed row at every moment.
 """
 
 from __future__ import annotations
@@ -398,7 +400,29 @@ def _step_tail(n, ubar, hrow, q, df, gap, lcp, ls, out):
 
 
 @njit(**NJIT_FLAGS)
-def _run_recursive(n0, n1, heights, st, gap, lcp, ls, out):
+def _axle_out(n, ax, w, v):
+    """Row n of the axle outputs from the rim coordinate w (m) and velocity v (m/s)."""
+    d = w - ax.w_static
+    ax.disp[n] = d
+    ax.force[n] = ax.load + ax.stiffness * d + ax.damping * v
+
+
+@njit(**NJIT_FLAGS)
+def _axle_lagged(n, ax, df, y0, y1):
+    """Axle outputs of the convolution engines: ``y0``/``y1`` are the lagged parts of the
+    rim displacement/velocity (m, m/s); adds the instantaneous part of ``df``."""
+    hw0 = ax.hw[0]
+    hv0 = ax.hv[0]
+    w = ax.wbase + y0
+    v = ax.vbase + y1
+    for j in range(df.size):
+        w += hw0[j] * df[j]
+        v += hv0[j] * df[j]
+    _axle_out(n, ax, w, v)
+
+
+@njit(**NJIT_FLAGS)
+def _run_recursive(n0, n1, heights, st, gap, lcp, ls, out, ax):
     """Exact FOH recursion (``st`` a RecursiveState); ``z = zr + i zi`` and
     ``R df_{n-1} = rdr + i rdi`` in/out."""
     E, c0, c1, Lr, Li, Rr, Ri = st.E, st.c0, st.c1, st.Lr, st.Li, st.Rr, st.Ri
@@ -439,12 +463,19 @@ def _run_recursive(n0, n1, heights, st, gap, lcp, ls, out):
             ai = c1[r].imag
             zr[r] += ar * accr - ai * acci
             zi[r] += ar * acci + ai * accr
+        if ax.active:
+            w = 0.0
+            v = 0.0
+            for r in range(m):
+                w += ax.lwr[r] * zr[r] - ax.lwi[r] * zi[r]
+                v += ax.lvr[r] * zr[r] - ax.lvi[r] * zi[r]
+            _axle_out(n, ax, 2.0 * w, 2.0 * v)
         out.progress[0] = n
     return 0
 
 
 @njit(**NJIT_FLAGS)
-def _run_table(n0, n1, heights, st, gap, lcp, ls, out):
+def _run_table(n0, n1, heights, st, gap, lcp, ls, out, ax):
     """Convolution with the stored table ``st.H`` (K+1, nc, nc) (``st`` a TableState);
     ``st.hist`` (K, nc) ring buffer of ``df_j - df_s`` at slot ``j % K``."""
     H, hist, ubase, dfs = st.H, st.hist, st.ubase, st.dfs
@@ -466,6 +497,17 @@ def _run_table(n0, n1, heights, st, gap, lcp, ls, out):
                 ubar[i] += acc
         if not _step_tail(n, ubar, heights[n - n0], q, df, gap, lcp, ls, out):
             return n
+        if ax.active:
+            y0 = 0.0
+            y1 = 0.0
+            for k in range(1, kmax + 1):
+                x = hist[(n - k) % K]
+                hwk = ax.hw[k]
+                hvk = ax.hv[k]
+                for j in range(nc):
+                    y0 += hwk[j] * x[j]
+                    y1 += hvk[j] * x[j]
+            _axle_lagged(n, ax, df, y0, y1)
         slot = n % K
         for j in range(nc):
             hist[slot, j] = df[j] - dfs[j]
@@ -474,7 +516,7 @@ def _run_table(n0, n1, heights, st, gap, lcp, ls, out):
 
 
 @njit(**NJIT_FLAGS)
-def _run_direct(n0, n1, heights, st, gap, lcp, ls, out):
+def _run_direct(n0, n1, heights, st, gap, lcp, ls, out, ax):
     """Convolution with Eq. (26) evaluated on demand (``st`` a DirectState):
     ``H_k x = 2 Re(L diag(w_k) (R x))``, ``w_k = exp(s (k-1) dt) bw`` (``bw = c0 + c1
     exp(s dt)``); only the force history is stored."""
@@ -511,6 +553,13 @@ def _run_direct(n0, n1, heights, st, gap, lcp, ls, out):
             ubar[i] = ubase[i] + 2.0 * acc
         if not _step_tail(n, ubar, heights[n - n0], q, df, gap, lcp, ls, out):
             return n
+        if ax.active:
+            y0 = 0.0
+            y1 = 0.0
+            for r in range(m):
+                y0 += ax.lwr[r] * yr[r] - ax.lwi[r] * yi[r]
+                y1 += ax.lvr[r] * yr[r] - ax.lvi[r] * yi[r]
+            _axle_lagged(n, ax, df, 2.0 * y0, 2.0 * y1)
         slot = n % K
         for j in range(nc):
             hist[slot, j] = df[j] - dfs[j]

@@ -182,7 +182,13 @@ def _tail(n, ubar, hrow, gap, lcp, ls, out):
     return it > 0, df
 
 
-def run_recursive_ref(n0, n1, heights, st, gap, lcp, ls, out):
+def _axle_ref(n, ax, w, v):
+    """Twin of ``_axle_out``."""
+    ax.disp[n] = w - ax.w_static
+    ax.force[n] = ax.load + ax.stiffness * (w - ax.w_static) + ax.damping * v
+
+
+def run_recursive_ref(n0, n1, heights, st, gap, lcp, ls, out, ax):
     """Twin of ``_run_recursive``."""
     L = st.Lr + 1j * st.Li
     R = st.Rr + 1j * st.Ri
@@ -198,11 +204,15 @@ def run_recursive_ref(n0, n1, heights, st, gap, lcp, ls, out):
         rdf = R @ df
         z = z + st.c1 * rdf
         st.zr[:], st.zi[:], st.rdr[:], st.rdi[:] = z.real, z.imag, rdf.real, rdf.imag
+        if ax.active:
+            lw = ax.lwr + 1j * ax.lwi
+            lv = ax.lvr + 1j * ax.lvi
+            _axle_ref(n, ax, 2.0 * np.real(lw @ z), 2.0 * np.real(lv @ z))
         out.progress[0] = n
     return 0
 
 
-def run_table_ref(n0, n1, heights, st, gap, lcp, ls, out):
+def run_table_ref(n0, n1, heights, st, gap, lcp, ls, out, ax):
     """Twin of ``_run_table``."""
     K = st.hist.shape[0]
     for n in range(n0, n1):
@@ -211,25 +221,39 @@ def run_table_ref(n0, n1, heights, st, gap, lcp, ls, out):
         ok, df = _tail(n, ubar, heights[n - n0], gap, lcp, ls, out)
         if not ok:
             return n
+        if ax.active:
+            x = st.hist[(n - ks) % K]
+            w = ax.wbase + np.sum(ax.hw[ks] * x) + ax.hw[0] @ df
+            v = ax.vbase + np.sum(ax.hv[ks] * x) + ax.hv[0] @ df
+            _axle_ref(n, ax, w, v)
         st.hist[n % K] = df - st.dfs
         out.progress[0] = n
     return 0
 
 
-def run_direct_ref(n0, n1, heights, st, gap, lcp, ls, out):
-    """Twin of ``_run_direct``: ``H_k`` of Eq. (26) built explicitly for each lag."""
+def run_direct_ref(n0, n1, heights, st, gap, lcp, ls, out, ax):
+    """Twin of ``_run_direct``: ``H_k`` of Eq. (26) built explicitly for each lag (and the
+    axle's rows ``2 Re(lw diag(w_k) R)`` with them)."""
     K = st.hist.shape[0]
     L = st.Lr + 1j * st.Li
     R = st.Rr + 1j * st.Ri
+    lw = ax.lwr + 1j * ax.lwi
+    lv = ax.lvr + 1j * ax.lvi
     for n in range(n0, n1):
         ubar = st.ubase.copy()
+        w, v = ax.wbase, ax.vbase
         for k in range(1, min(K, n) + 1):
             wk = np.exp(st.poles * ((k - 1) * st.dt)) * st.bw
             Hk = 2.0 * np.real((L * wk) @ R)
             ubar += Hk @ st.hist[(n - k) % K]
+            if ax.active:
+                w += 2.0 * np.real((lw * wk) @ R) @ st.hist[(n - k) % K]
+                v += 2.0 * np.real((lv * wk) @ R) @ st.hist[(n - k) % K]
         ok, df = _tail(n, ubar, heights[n - n0], gap, lcp, ls, out)
         if not ok:
             return n
+        if ax.active:
+            _axle_ref(n, ax, w + ax.hw[0] @ df, v + ax.hv[0] @ df)
         st.hist[n % K] = df - st.dfs
         out.progress[0] = n
     return 0

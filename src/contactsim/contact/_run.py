@@ -22,9 +22,11 @@ import numpy as np
 from .._config import DEFAULT_TREAD_MODULUS, DEFAULT_TREAD_THICKNESS, KMH
 from ..results import RunParams, SimulationResult
 from . import _kernels as K
-from ._foh import foh_coefficients, impulse_table
+from ._axle import AXLES, Suspension, suspended_factors
+from ._foh import foh_coefficients, impulse_table, lag_weights
 from ._grid import ContactGrid, check_road_covers, default_xi0, road_heights
 from ._kernel_args import (
+    Axle,
     DirectState,
     Gap,
     LCPArgs,
@@ -32,10 +34,11 @@ from ._kernel_args import (
     Outputs,
     RecursiveState,
     TableState,
+    fixed_axle,
     new_counters,
 )
 from ._lcp import lcp_method_code
-from ._static import static_compliance, static_contact
+from ._static import _road_for_load, _static_solve, static_compliance, static_contact
 from ._system import ContactSystem, contact_system
 from ._tread import tread_compliance
 
@@ -131,6 +134,8 @@ class Run:
         Warm start and cache of the LCP solver (updated by :meth:`execute`).
     outputs : Outputs
         Preallocated output rows (row 0 holds the static start).
+    axle : Axle
+        The moving axle's outputs and rows (inactive for ``axle="fixed"``).
     setup_s : float
         Wall time of the set-up, s (part of the result's ``runtime_s``).
     """
@@ -149,6 +154,7 @@ class Run:
     lcp: LCPArgs
     lcp_state: LCPState
     outputs: Outputs
+    axle: Axle = field(default_factory=fixed_axle)
     setup_s: float = 0.0
     _executed: bool = field(default=False, repr=False)
 
@@ -176,15 +182,15 @@ class Run:
 
     @property
     def kernel_args(self) -> tuple:
-        """``(state, gap, lcp, lcp_state, outputs)``: the kernel's argument groups."""
-        return (self.state, self.gap, self.lcp, self.lcp_state, self.outputs)
+        """``(state, gap, lcp, lcp_state, outputs, axle)``: the kernel's argument groups."""
+        return (self.state, self.gap, self.lcp, self.lcp_state, self.outputs, self.axle)
 
     @property
     def result_nbytes(self) -> int:
         """Bytes of the arrays of the :class:`SimulationResult` of the full run (its
         ``node_force`` is the run's output buffer, counted here and in ``state_nbytes``)."""
         nt, nc = self.t.size, self.grid.nc
-        return 8 * (nt * (2 * nc + 7) + 7 * nc)
+        return 8 * (nt * (2 * nc + 7 + 2 * self.axle.active) + 7 * nc)
 
     @property
     def state_nbytes(self) -> int:
@@ -245,6 +251,10 @@ class Run:
         grid, road, t, u_off = self.grid, self.road, self.t, self.u_offset
         V, xi0, dt = p.speed_m_s, p.xi0_m, p.dt_s
         legacy = p.legacy_params()
+        ax = self.axle
+        # node_disp is measured from the static start's axle height (the kernels' rim
+        # coordinate includes the static spring deflection w_static)
+        w_s = ax.w_static if ax.active else 0.0
 
         def build(n_rows: int, interrupted: bool = False) -> SimulationResult:
             params = dict(legacy)
@@ -254,7 +264,7 @@ class Run:
             return SimulationResult.from_arrays(
                 t=t[:n_rows],
                 node_force=out.F[:n_rows],
-                node_disp=out.U[:n_rows] + u_off,
+                node_disp=(out.U[:n_rows] - w_s if ax.active else out.U[:n_rows]) + u_off,
                 residual=out.RES[:n_rows],
                 iterations=out.IT[:n_rows],
                 node_xy=grid.xy,
@@ -265,6 +275,8 @@ class Run:
                 static_disp=self.u_static + u_off,
                 params=params,
                 run_params=p,
+                axle_disp=ax.disp[:n_rows] if ax.active else None,
+                suspension_force=ax.force[:n_rows] if ax.active else None,
             )
 
         nt = t.size
@@ -320,13 +332,26 @@ def prepare_run(
     lcp_max_iter: int | None = None,
     allow_coarse_dt: bool = False,
     steady_convective: bool = False,
+    axle: str | None = None,
+    unsprung_mass: float = Suspension.unsprung_mass,
+    suspension_stiffness: float = Suspension.stiffness,
+    suspension_damping: float = Suspension.damping,
     **tyre_kw,
 ) -> Run:
     """Validate the options and do all the set-up of a contact simulation.
 
     The parameters are those of :func:`contactsim.contact.simulate` (which is
     ``prepare_run(...).execute(progress=..., chunk=...)``), without ``progress`` and
-    ``chunk``. Units: speed km/h, times s, lengths m, forces N, moduli Pa.
+    ``chunk``. Units: speed km/h, times s, lengths m, forces N, moduli Pa, masses kg.
+
+    ``axle="suspension"`` (the default when the tyre model carries its rim participation
+    ``Phi^T M 1_z``; docs/axle.md) lets the rim move vertically on a suspension
+    (``unsprung_mass`` kg, ``suspension_stiffness`` N/m, ``suspension_damping`` N s/m) that
+    carries the prescribed ``load`` (N; default the model's static load): the run starts
+    from the static contact at that load on the road under the patch at t = 0.
+    ``axle="fixed"`` holds the rim at its static height (the behaviour before the moving
+    axle; ``axle=None`` falls back to it for a model without rim participation). ``load=``
+    presses any basis to that static load (for a loaded one by moving the road plane).
 
     Returns
     -------
@@ -343,6 +368,11 @@ def prepare_run(
     t_start = time.perf_counter()
     if engine not in ENGINES:
         raise ValueError(f"unknown engine {engine!r}: use one of {', '.join(ENGINES)}")
+    if axle is not None and axle not in AXLES:
+        raise ValueError(f"unknown axle {axle!r}: use one of {', '.join(AXLES)}")
+    suspension = Suspension(
+        float(unsprung_mass), float(suspension_stiffness), float(suspension_damping)
+    )
     for name, v in (("duration", duration), ("dt", dt)):
         if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be a finite positive time in s, got {v!r}")
@@ -379,19 +409,57 @@ def prepare_run(
     )
     h0 = road_heights(road, grid, np.array([0.0]), V, xi0)[0]
     Cst = static_compliance(system)
-    f_s, road_z, sinfo = static_contact(
-        system,
-        Ct,
-        h0,
-        deflection=deflection,
-        load=load,
-        lcp="bpp",
-        tol=lcp_tol,
-        C_static=Cst,
-    )
+    if axle is None:
+        axle = "suspension" if system.rim is not None else "fixed"
+    if axle == "suspension" and system.rim is None:
+        raise ValueError(
+            f"tyre {system.name!r} carries no rim participation (Phi^T M 1_z and the tyre "
+            "mass), which axle='suspension' needs: rebuild the model (RollingModel.from_basis "
+            "stores it) or pass axle='fixed' (CLI --axle fixed)"
+        )
+    if grid.is_loaded and load is not None:
+        f_s, road_z, sinfo = _loaded_to_load(system, Ct, h0, load, deflection, lcp_tol, Cst)
+    elif axle == "suspension" and grid.is_loaded:
+        # the prescribed load defaults to the model's static load, on the road under the
+        # patch at t = 0 (not on the basis' plane, where texture would change it)
+        f_s, road_z, sinfo = _loaded_to_load(
+            system, Ct, h0, float(grid.f0.sum()), deflection, lcp_tol, Cst
+        )
+    else:
+        f_s, road_z, sinfo = static_contact(
+            system,
+            Ct,
+            h0,
+            deflection=deflection,
+            load=load,
+            lcp="bpp",
+            tol=lcp_tol,
+            C_static=Cst,
+        )
     f0 = grid.f0
     df_s = f_s - f0
     u_s = Cst @ df_s
+    load_N = float(f_s.sum()) if axle == "suspension" else load
+    w_s = 0.0
+    if axle == "suspension":
+        # the rim is one more pole pair; its static spring deflection under f_s - f0 is
+        # w_s (the spring's preload makes the suspension force the load at w_s)
+        poles_a, L_a, R_a, lw = suspended_factors(system.rim, suspension)
+        system = ContactSystem(
+            poles=poles_a,
+            L=L_a,
+            R=R_a,
+            grid=grid,
+            speed=system.speed,
+            spin=system.spin,
+            name=system.name,
+            provenance=system.provenance,
+            info=system.info,
+            u_offset=system.u_offset,
+            rim=system.rim,
+        )
+        m = system.poles.size
+        w_s = float(-2.0 * np.real((lw / system.poles) @ (system.R @ df_s)))
 
     E, c0, c1 = foh_coefficients(system.poles, dt)
     L, R = system.L, system.R
@@ -427,7 +495,7 @@ def prepare_run(
         IT=np.zeros(nt, dtype=np.int64),
         progress=np.array([0], np.int64),
     )
-    outputs.F[0], outputs.U[0] = f_s, u_s
+    outputs.F[0], outputs.U[0] = f_s, u_s + w_s
     outputs.RES[0], outputs.IT[0] = sinfo["residual"], sinfo["iterations"]
     f = f_s.copy()
     lcp_state = LCPState(
@@ -447,14 +515,17 @@ def prepare_run(
     )
     ctd = np.ascontiguousarray(np.diag(Ct))
     gap = Gap(
-        b=np.ascontiguousarray(grid.z_static + u_off - road_z),
+        b=np.ascontiguousarray(grid.z_static + u_off - road_z - w_s),
         Cf0=C @ f0,
         f0=f0,
         Cs=Cs,
         ctd=ctd,
         ct_diag=bool(np.count_nonzero(Ct - np.diag(ctd)) == 0),
     )
-    state = _engine_state(engine, system, dt, E, c0, c1, df_s, u_s, Cs, hist_len)
+    state = _engine_state(engine, system, dt, E, c0, c1, df_s, u_s + w_s, Cs, hist_len)
+    ax = fixed_axle()
+    if axle == "suspension":
+        ax = _axle_group(engine, system, lw, dt, c1, df_s, w_s, load_N, suspension, hist_len, nt)
 
     params = RunParams(
         tyre=system.name,
@@ -475,7 +546,7 @@ def prepare_run(
         nu=float(nu),
         residual_flexibility=residual is not None,
         deflection_m=None if deflection is None else float(deflection),
-        load_N=None if load is None else float(load),
+        load_N=None if load_N is None else float(load_N),
         road_z_m=float(road_z),
         xi0_m=float(xi0),
         lcp=method_name,
@@ -488,6 +559,10 @@ def prepare_run(
         steady_convective=system.u_offset is not None,
         tyre_spec=tyre_spec,
         road_spec=road_spec,
+        axle=axle,
+        unsprung_mass_kg=suspension.unsprung_mass if axle == "suspension" else None,
+        suspension_stiffness_N_m=suspension.stiffness if axle == "suspension" else None,
+        suspension_damping_N_s_m=suspension.damping if axle == "suspension" else None,
     )
     return Run(
         params=params,
@@ -504,7 +579,66 @@ def prepare_run(
         lcp=lcp_args,
         lcp_state=lcp_state,
         outputs=outputs,
+        axle=ax,
         setup_s=time.perf_counter() - t_start,
+    )
+
+
+def _loaded_to_load(system, Ct, h0, load, deflection, tol, Cst):
+    """Static contact of a loaded basis pressed to ``load`` (N) on the heights ``h0``: the
+    road plane (the axle height) moves until the static force is the load."""
+    grid = system.grid
+    if deflection is not None:
+        raise ValueError(
+            "this tyre basis is loaded (it carries its static contact force, "
+            f"{grid.f0.sum():.6g} N): deflection= applies to unloaded bases only; give load="
+        )
+    if not (isinstance(load, int | float) and math.isfinite(load) and load > 0):
+        raise ValueError(f"load must be finite and > 0 (N), got {load}")
+    Cfull = Cst + Ct
+    z = grid.z_static if system.u_offset is None else grid.z_static + system.u_offset
+    first_touch = float(np.min(z - h0))
+    road_z = _road_for_load(Cfull, z, grid.f0, h0, float(load), first_touch, "bpp", tol, None)
+    sol = _static_solve(Cfull, z - road_z, h0, grid.f0, "bpp", tol, None)
+    info = {"iterations": sol.iterations, "residual": sol.residual, "method": sol.method}
+    return sol.f, road_z, info
+
+
+def _axle_group(engine, system, lw, dt, c1, df_s, w_s, load, suspension, hist_len, nt):
+    """The :class:`Axle` of a suspended run at its static start (rim at ``w_s``, m)."""
+    R, poles = system.R, system.poles
+    lv = lw * poles
+    nc = system.grid.nc
+    if engine == "table":
+        wk = lag_weights(poles, dt, hist_len)  # (K + 1, m)
+        hw = 2.0 * np.real((wk * lw) @ R)
+        hv = 2.0 * np.real((wk * lv) @ R)
+    elif engine == "direct":
+        hw = 2.0 * np.real((c1 * lw) @ R)[None, :]
+        hv = 2.0 * np.real((c1 * lv) @ R)[None, :]
+    else:
+        hw = hv = np.zeros((0, nc))
+    wbase = w_s - float(hw[0] @ df_s) if hw.shape[0] else 0.0
+    vbase = -float(hv[0] @ df_s) if hv.shape[0] else 0.0
+    disp = np.zeros(nt)
+    force = np.zeros(nt)
+    force[0] = load
+    return Axle(
+        active=True,
+        lwr=np.ascontiguousarray(lw.real),
+        lwi=np.ascontiguousarray(lw.imag),
+        lvr=np.ascontiguousarray(lv.real),
+        lvi=np.ascontiguousarray(lv.imag),
+        hw=np.ascontiguousarray(hw),
+        hv=np.ascontiguousarray(hv),
+        wbase=float(wbase),
+        vbase=float(vbase),
+        w_static=float(w_s),
+        load=float(load),
+        stiffness=float(suspension.stiffness),
+        damping=float(suspension.damping),
+        disp=disp,
+        force=force,
     )
 
 

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._config import KMH
+from ._axle import RimCoupling, rim_coupling
 from ._foh import check_poles
 from ._grid import ContactGrid
 
@@ -39,6 +40,9 @@ class ContactSystem:
     u_offset : (nc,) array, optional
         Constant vertical displacement of the contact nodes added to the gap, m (the steady
         convective response, :mod:`contactsim.contact._convective`).
+    rim : RimCoupling, optional
+        What a moving axle needs (:mod:`contactsim.contact._axle`); None when the model
+        carries no rim participation (then only ``axle="fixed"`` runs).
     """
 
     poles: np.ndarray
@@ -51,6 +55,7 @@ class ContactSystem:
     provenance: str = ""
     info: dict = field(default_factory=dict)
     u_offset: np.ndarray | None = None
+    rim: RimCoupling | None = None
 
     def __post_init__(self) -> None:
         self.poles = check_poles(self.poles, what=f"tyre {self.name!r}")
@@ -151,6 +156,7 @@ def contact_system(
             spin=float(tyre.spin),
             name=str(getattr(model, "name", "")),
             provenance=str(getattr(model, "provenance", "")),
+            rim=rim_coupling(tyre),
         )
     rolling = _import_rolling()
     from ..basis import ModalBasis

@@ -32,8 +32,11 @@ _ARRAYS = (
     "contact_area",
     "static_force",
     "section",
+    "rim_participation",
 )
-_SCALARS = ("road_z", "rolling_radius", "load_N", "pressure_Pa", "name", "provenance")
+_SCALARS = (
+    "road_z", "rolling_radius", "load_N", "pressure_Pa", "name", "provenance", "tyre_mass",
+)  # fmt: skip
 #: Datasets a model file must hold (the fields without a default).
 _REQUIRED = (
     "omega", "G1", "S2", "E", "node_ids", "phi", "positions", "positions_ref", "theta_ref",
@@ -75,6 +78,11 @@ class RollingModel:
     load_N, pressure_Pa : float or None
         Static load, N, and inflation pressure, Pa.
     name, provenance : str
+    rim_participation : (N,) ndarray or None
+        Participation of the rim-fixed modes in a vertical rigid translation of the rim,
+        ``Phi^T M 1_z``, sqrt(kg) (the base-excitation load of a moving axle, docs/axle.md).
+    tyre_mass : float or None
+        ``1_z^T M 1_z``: the tyre's mass moving with a vertical rim translation, kg.
     diagnostics : dict
         Operator diagnostics (symmetry defects, resolved modes, route, stencil).
     """
@@ -98,6 +106,8 @@ class RollingModel:
     pressure_Pa: float | None = None
     name: str = ""
     provenance: str = ""
+    rim_participation: np.ndarray | None = None
+    tyre_mass: float | None = None
     diagnostics: dict = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
 
@@ -164,6 +174,7 @@ class RollingModel:
         if rolling_radius is None:
             rolling_radius = basis.rolling_radius_m or _default_rolling_radius(basis)
         sf = basis.static_force[ids] if basis.static_force is not None else None
+        participation, tyre_mass = rim_participation(basis)
         return cls(
             omega=basis.omega.copy(),
             G1=ops["G1"],
@@ -184,6 +195,8 @@ class RollingModel:
             pressure_Pa=basis.pressure_Pa,
             name=basis.name,
             provenance=basis.provenance,
+            rim_participation=participation,
+            tyre_mass=tyre_mass,
             diagnostics=ops["diagnostics"],
         )
 
@@ -312,6 +325,18 @@ class RollingModel:
             raise BasisError(
                 f"cannot read rolling model {str(path)!r}: {text}; expected {expected}"
             ) from None
+
+
+def rim_participation(basis: ModalBasis) -> tuple[np.ndarray, float]:
+    """``(Phi^T M 1_z, 1_z^T M 1_z)`` of a basis: the participation of its rim-fixed modes
+    in a vertical rigid translation of every node (sqrt(kg), (N,)) and the tyre mass that
+    translation moves (kg), with the basis' lumped or consistent mass (docs/axle.md)."""
+    n = basis.n_nodes
+    ez = np.zeros(3 * n)
+    ez[2::3] = 1.0
+    m_ez = basis.mass_matrix() @ ez
+    phi = basis.modes.reshape(3 * n, -1)
+    return np.asarray(phi.T @ m_ez, dtype=float), float(ez @ m_ez)
 
 
 def _jsonable(d):
