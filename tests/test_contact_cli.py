@@ -100,8 +100,8 @@ def test_simulate_cli_errors(tmp_path):
     p = _run(
         "--tyre",
         "builtin:ring-loaded",
-        "--load-n",
-        "3000",
+        "--deflection-mm",
+        "5",
         "--road",
         "flat",
         "--out",

@@ -73,7 +73,35 @@ def register(subparsers) -> None:
         "--load-n",
         type=float,
         default=None,
-        help=f"static load for an unloaded basis, N (default {DEFAULT_LOAD_N:g})",
+        help="prescribed static load, N: the suspension carries it (a loaded basis is "
+        "pressed to it by moving the road plane); default the model's static load, "
+        f"{DEFAULT_LOAD_N:g} for an unloaded basis",
+    )
+    # -- moving axle (docs/axle.md) --
+    p.add_argument(
+        "--axle",
+        choices=["suspension", "fixed"],
+        default=None,
+        help="suspension: the rim moves on a suspension carrying the load (default when the "
+        "model carries its rim participation); fixed: the rim held at its static height",
+    )
+    p.add_argument(
+        "--unsprung-mass-kg",
+        type=float,
+        default=35.0,
+        help="rigid mass moving with the rim besides the tyre, kg (default 35)",
+    )
+    p.add_argument(
+        "--suspension-stiffness-n-m",
+        type=float,
+        default=25e3,
+        help="suspension spring rate at the wheel, N/m (default 25000)",
+    )
+    p.add_argument(
+        "--suspension-damping-n-s-m",
+        type=float,
+        default=1.5e3,
+        help="suspension damper rate at the wheel, N s/m (default 1500)",
     )
     p.add_argument(
         "--deflection-mm",
@@ -164,13 +192,20 @@ def _setup(args, phase: list[str]):
     except RuntimeError as exc:  # e.g. rolling.UnstablePoleError at a high speed
         raise CLIError(str(exc)) from exc
     system.name = system.name or str(args.tyre)
-    press = {}
+    press = {
+        "axle": args.axle,
+        "unsprung_mass": args.unsprung_mass_kg,
+        "suspension_stiffness": args.suspension_stiffness_n_m,
+        "suspension_damping": args.suspension_damping_n_s_m,
+    }
     if system.grid.is_loaded:
-        if args.deflection_mm is not None or args.load_n is not None:
+        if args.deflection_mm is not None:
             raise CLIError(
-                f"{args.tyre} is a loaded basis ({system.grid.f0.sum():.0f} N): --load-n and "
-                "--deflection-mm apply to unloaded bases only"
+                f"{args.tyre} is a loaded basis ({system.grid.f0.sum():.0f} N): "
+                "--deflection-mm applies to unloaded bases only (--load-n presses it)"
             )
+        if args.load_n is not None:
+            press["load"] = args.load_n
     elif args.deflection_mm is not None:
         press["deflection"] = args.deflection_mm * 1e-3
     else:
