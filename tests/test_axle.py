@@ -227,3 +227,24 @@ def test_result_datasets_round_trip(ring_tyre, tmp_path):
     old = SimulationResult.load(path)
     assert old.axle_disp is None and old.run_params.axle == "fixed"
     assert "mean_suspension_force_N" not in old.summary()
+
+
+def test_rerun_axle_series(ring_tyre, tmp_path):
+    pytest.importorskip("rerun")
+    from _viz_fixtures import read_rrd
+    from contactsim.viz import log_result
+
+    _, _, tyre = ring_tyre
+    system = contact_system(tyre)
+    r = simulate(system, "sine:amp=0.5mm,wl=0.2m", duration=0.003, dt=1e-4, load=2750.0)
+    stats = log_result(r, tmp_path / "run.rrd")
+    assert {"/axle/displacement", "/axle/suspension_force"} <= set(stats.entities)
+    d = read_rrd(tmp_path / "run.rrd")
+    for ent, ref in (
+        ("/axle/displacement", r.axle_disp),
+        ("/axle/suspension_force", r.suspension_force),
+    ):
+        vals = np.array([row[1]["Scalars:scalars"][0] for row in d[ent]["rows"]])
+        np.testing.assert_array_equal(vals, ref, err_msg=ent)
+    fixed = simulate(system, "flat", duration=0.002, dt=1e-4, load=2750.0, axle="fixed")
+    assert "/axle/displacement" not in log_result(fixed, tmp_path / "f.rrd").entities

@@ -8,6 +8,10 @@ timeline ``time``, a duration in seconds of simulated time):
 ``/forces/centroid/x``         Scalars, force centroid x (forward), m, every step
 ``/forces/centroid/y``         Scalars, force centroid y (lateral), m, every step
 ``/contact/area``              Scalars, contact area, m^2, every step
+``/axle/displacement``         Scalars (moving axle), rim displacement from the static start,
+                               m (positive up), every step
+``/axle/suspension_force``     Scalars (moving axle), force of the suspension on the rim, N
+                               (the load it carries), every step
 ``/displacement/<label>``      Scalars, vertical displacement of chosen contact nodes relative
                                to the static state, m (positive up), every step
 ``/patch/points``              Points3D, contact nodes at ``(x, y, z_static + u)``, coloured by
@@ -126,6 +130,10 @@ def _arrays(result: Any) -> dict[str, Any]:
     a["node_area"] = None if area is None else np.asarray(area, dtype=float)
     params = _get(result, "params") if hasattr(result, "params") or isinstance(result, dict) else {}
     a["params"] = dict(params or {})
+    # moving axle (docs/axle.md): optional series, absent for a fixed axle and old files
+    for k in ("axle_disp", "suspension_force"):
+        v = result.get(k) if isinstance(result, dict) else getattr(result, k, None)
+        a[k] = None if v is None else np.asarray(v, dtype=float)
     t = a["t"]
     if t.ndim != 1 or t.size == 0:
         raise ValueError(f"result.t must be a non-empty 1-D array of times (s), got {t.shape}")
@@ -662,6 +670,10 @@ def log_result(
     }
     for label, i in labels.items():
         series[f"/displacement/{label}"] = (a["node_disp"][:, i], f"u_z {label} (node {i}) [m]")
+    if a["axle_disp"] is not None and a["axle_disp"].shape == t.shape:
+        series["/axle/displacement"] = (a["axle_disp"], "axle displacement [m]")
+    if a["suspension_force"] is not None and a["suspension_force"].shape == t.shape:
+        series["/axle/suspension_force"] = (a["suspension_force"], "suspension force [N]")
     for ent, (vals, name) in series.items():
         rec.log(ent, rr.SeriesLines(names=name), static=True)
         rec.send_columns(ent, indexes=time_all, columns=rr.Scalars.columns(scalars=vals))
