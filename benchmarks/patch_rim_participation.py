@@ -11,7 +11,11 @@ onto the shipped modes cluster by cluster (least squares on the kept node rows,
 ``phi_shipped = phi_rebuilt Q``, so ``p_shipped = Q^T p_rebuilt``), and the script refuses
 to write when the rebuilt modes do not reproduce the shipped ones.
 
-Usage: python benchmarks/patch_rim_participation.py [fe3d_2750N.h5 fe3d_unloaded.h5]
+Usage: python benchmarks/patch_rim_participation.py [--values DIR] [fe3d_2750N.h5 ...]
+
+Each patch also writes ``rim_participation_<name>.npz`` (``p``, ``tyre_mass``) next to the
+build cache; ``--values DIR`` patches from such files without rebuilding (e.g. after
+another change rewrote the shipped file).
 """
 
 from __future__ import annotations
@@ -55,17 +59,27 @@ def mapped_participation(shipped: RollingModel, basis, rtol: float = 1e-6) -> np
     return p
 
 
-def patch(name: str) -> None:
-    """Rebuild ``name`` and write its participation and tyre mass into the shipped file."""
+def patch(name: str, values: str | None = None) -> None:
+    """Rebuild ``name`` (or read its numbers from ``values``) and write its participation
+    and tyre mass into the shipped file."""
+    from pathlib import Path
+
     import h5py
 
-    from contactsim.tyres.fe3d import DEFAULT_BUILDS, cached_build_fe3d, data_path
+    from contactsim.tyres.fe3d import DEFAULT_BUILDS, cache_dir, cached_build_fe3d, data_path
 
     path = data_path(name)
     shipped = RollingModel.load(path)
-    basis, _ = cached_build_fe3d(progress=True, **DEFAULT_BUILDS[name])
-    p = mapped_participation(shipped, basis)
-    _, tyre_mass = rim_participation(basis)
+    if values is not None:
+        d = np.load(Path(values) / f"rim_participation_{name}.npz")
+        p, tyre_mass = d["p"], float(d["tyre_mass"])
+        if p.shape != shipped.omega.shape:
+            raise RuntimeError(f"{values}: {p.shape} participations for {shipped.n_modes} modes")
+    else:
+        basis, _ = cached_build_fe3d(progress=True, **DEFAULT_BUILDS[name])
+        p = mapped_participation(shipped, basis)
+        _, tyre_mass = rim_participation(basis)
+        np.savez(cache_dir() / f"rim_participation_{name}.npz", p=p, tyre_mass=tyre_mass)
     with h5py.File(path, "a") as f:
         if "rim_participation" in f:
             del f["rim_participation"]
@@ -75,5 +89,9 @@ def patch(name: str) -> None:
 
 
 if __name__ == "__main__":
-    for n in sys.argv[1:] or ["fe3d_2750N.h5", "fe3d_unloaded.h5"]:
-        patch(n)
+    args = sys.argv[1:]
+    vals = None
+    if args[:1] == ["--values"]:
+        vals, args = args[1], args[2:]
+    for n in args or ["fe3d_2750N.h5", "fe3d_unloaded.h5"]:
+        patch(n, vals)

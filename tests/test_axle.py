@@ -248,3 +248,11 @@ def test_rerun_axle_series(ring_tyre, tmp_path):
         np.testing.assert_array_equal(vals, ref, err_msg=ent)
     fixed = simulate(system, "flat", duration=0.002, dt=1e-4, load=2750.0, axle="fixed")
     assert "/axle/displacement" not in log_result(fixed, tmp_path / "f.rrd").entities
+
+
+def test_shipped_loaded_fe_model_carries_the_rim_participation():
+    model = resolve_model("builtin:fe3d")
+    p = model.rim_participation
+    assert p is not None and p.shape == model.omega.shape and np.all(np.isfinite(p))
+    assert 5.0 < model.tyre_mass < 15.0, "a passenger-car tyre's mass, kg"
+    assert 0.5 * model.tyre_mass < p @ p < model.tyre_mass
