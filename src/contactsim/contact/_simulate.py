@@ -58,8 +58,12 @@ def simulate(
     chunk: int = 500,
     progress: Callable[[int, int], None] | None = None,
     steady_convective: bool = False,
-    start: str = "rolling",
+    start: str = "static",
     allow_unstable_dt: bool = False,
+    axle: str | None = None,
+    unsprung_mass: float = 35.0,
+    suspension_stiffness: float = 25.0e3,
+    suspension_damping: float = 1.5e3,
     **tyre_kw,
 ) -> SimulationResult:  # noqa: F821
     """Roll a tyre over a road and solve the contact at every time step.
@@ -113,15 +117,25 @@ def simulate(
         Add the steady convective load of the static deformation (beyond the paper; off by
         default): with damping it moves the pressure centroid forward even on a flat road.
         Needs a ModalBasis (or a spec resolving to one).
-    start : {"rolling", "static"}
-        Initial state: "rolling" (default) accounts for the road's height and rate under
-        every node, so a smooth road starts without a transient; "static" is static
-        equilibrium on the road at t = 0 (the former start). See
-        :mod:`contactsim.contact._start`.
+    start : {"static", "rolling"}
+        Initial state: "static" (default) is static equilibrium on the road at t = 0;
+        "rolling" also accounts for the road's rate under every node, so a smooth road
+        starts without a transient (:mod:`contactsim.contact._start`). On texture the
+        rate taken over one step misleads it: on the main job (SMA 0/11, 80 km/h) its
+        start-up error against a run started 20 ms earlier is 3386 N in the first 2 ms,
+        against 726 N for "static", hence the default. Fixed axle only.
     allow_unstable_dt : bool
         Run a dt above the stability limit of the discretised contact system (the spectral
         radius of its step map exceeds 1, :mod:`contactsim.contact._stability`); refused
         by default with the largest safe dt named.
+    axle : {None, "suspension", "fixed"}
+        ``"suspension"``: the rim moves vertically on a suspension carrying the prescribed
+        ``load`` (docs/axle.md); ``"fixed"``: the rim is held at its static height (0.1.0's
+        behaviour). None (default): suspension when the model carries its rim participation
+        (the shipped and built-in tyres do), else fixed.
+    unsprung_mass, suspension_stiffness, suspension_damping : float
+        The suspension of a compact car's corner: rim, hub and brake mass besides the tyre
+        (kg, default 35), spring rate at the wheel (N/m, 25e3), damper rate (N s/m, 1.5e3).
     **tyre_kw
         Options for building a ``RollingTyre`` (alpha 1/s, beta s, damping_form, ...).
 
@@ -161,6 +175,10 @@ def simulate(
         steady_convective=steady_convective,
         start=start,
         allow_unstable_dt=allow_unstable_dt,
+        axle=axle,
+        unsprung_mass=unsprung_mass,
+        suspension_stiffness=suspension_stiffness,
+        suspension_damping=suspension_damping,
         **tyre_kw,
     )
     return run.execute(progress=progress, chunk=chunk)
