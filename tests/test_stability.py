@@ -72,7 +72,9 @@ def test_step_map_is_the_kernels_linear_update():
     for n in range(1, 6):
         act = run.lcp_state.act.copy()
         assert (
-            ref.run_recursive_ref(n, n + 1, h, st, run.gap, run.lcp, run.lcp_state, run.outputs)
+            ref.run_recursive_ref(
+                n, n + 1, h, st, run.gap, run.lcp, run.lcp_state, run.outputs, run.axle
+            )
             == 0
         )
         assert np.array_equal(act, run.lcp_state.act), "test premise: contact set holds"

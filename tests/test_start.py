@@ -60,8 +60,8 @@ def test_static_start_is_the_static_equilibrium_on_the_road():
 def test_rolling_equals_static_on_a_flat_road_bit_for_bit():
     system = _system()
     kw = dict(duration=3e-3, dt=1e-4)
-    a = simulate(system, Flat(), **kw)
-    b = simulate(system, Flat(), start="static", **kw)
+    a = simulate(system, Flat(), start="rolling", **kw)
+    b = simulate(system, Flat(), **kw)  # the default start is static
     np.testing.assert_array_equal(a.node_force, b.node_force)
     np.testing.assert_array_equal(a.node_disp, b.node_disp)
     assert a.run_params.start == "rolling" and b.run_params.start == "static"
@@ -81,7 +81,7 @@ def test_a_ramp_starts_on_its_steady_solution(engine):
     system = _system()
     road = Ramp(5e-4)
     dt, n = 1e-4, 40
-    roll = simulate(system, road, duration=n * dt, dt=dt, engine=engine)
+    roll = simulate(system, road, duration=n * dt, dt=dt, engine=engine, start="rolling")
     stat = simulate(system, road, duration=n * dt, dt=dt, engine=engine, start="static")
     A = roll.node_force[0] > 0
     assert np.array_equal(roll.node_force[-1] > 0, A), "test premise: contact set holds"
@@ -121,7 +121,7 @@ def test_a_smooth_sine_starts_without_a_transient():
     period = int(round(0.5 / dt))
     road = Sine(1e-3, wl)
     kw = dict(duration=4 * period * dt, dt=dt, xi0=0.0)
-    roll = simulate(system, road, **kw)
+    roll = simulate(system, road, start="rolling", **kw)
     stat = simulate(system, road, start="static", **kw)
     t_roll = _transient(roll, period, 3)
     t_stat = _transient(stat, period, 3)
@@ -134,7 +134,7 @@ def test_engines_agree_with_a_rolling_start_and_a_short_history():
     rng = np.random.default_rng(2)
     x = np.arange(-0.5, 2.0, 1e-3)
     road = Table(x, np.convolve(rng.normal(size=x.size), np.ones(8) / 8, mode="same") * 6e-4)
-    kw = dict(duration=0.006, dt=1e-4, history=20)
+    kw = dict(duration=0.006, dt=1e-4, history=20, start="rolling")
     a = simulate(system, road, engine="direct", **kw)
     b = simulate(system, road, engine="table", **kw)
     scale = np.max(np.abs(a.node_force))
@@ -145,3 +145,11 @@ def test_engines_agree_with_a_rolling_start_and_a_short_history():
 def test_unknown_start_is_refused():
     with pytest.raises(ValueError, match="unknown start"):
         prepare_run(_system(), Flat(), duration=1e-3, start="moving")
+
+
+def test_rolling_start_with_the_moving_axle_is_refused():
+    """The rolling start is derived for a held rim: with the suspension it is refused with a
+    message naming both ways out (the loaded ring carries its rim participation)."""
+    with pytest.raises(ValueError, match="start='static'.*axle='fixed'"):
+        prepare_run("builtin:ring-loaded", Flat(), speed_kmh=50.0, duration=1e-3,
+                    start="rolling", axle="suspension")  # fmt: skip
