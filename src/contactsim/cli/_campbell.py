@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ._common import TYRE_HELP, add_damping_args, emit_json, load_model, parse_range, tyre_kwargs
+from ._common import TYRE_HELP, add_damping_args, emit_json, load_model, tyre_kwargs
+from ._options import number, speed_list
 
 __all__ = ["register"]
 
@@ -14,10 +15,16 @@ def register(sub) -> None:
         "--speeds",
         "--speeds-kmh",
         dest="speeds",
+        type=speed_list,
         default="0:120:10",
         help="speeds in km/h, START:STOP:STEP or a comma list (default 0:120:10)",
     )
-    p.add_argument("--n", type=int, default=30, help="frequencies per speed (default 30)")
+    p.add_argument(
+        "--n",
+        type=number("", low=0, integer=True, example="30"),
+        default=30,
+        help="frequencies per speed (default 30)",
+    )
     p.add_argument("--plot", default=None, help="write a PNG Campbell diagram here")
     add_damping_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -26,11 +33,14 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ..rolling import campbell
+    from ._common import check_output_path
 
+    if args.plot:
+        check_output_path(args.plot, "--plot")
     model = load_model(args.basis)
     data = campbell(
         model,
-        parse_range(args.speeds),
+        args.speeds,
         n_freq=args.n,
         rolling_radius=args.rolling_radius,
         progress=not args.json,

@@ -60,7 +60,16 @@ def parse_dofs(items, model) -> list[tuple[int, str]]:
                 nid = int(node)
             except ValueError:
                 raise ValueError(f"node in {item!r} must be an integer id or 'c'") from None
-        model.row(nid)
+        try:
+            model.row(nid)
+        except (KeyError, ValueError):
+            ids = np.asarray(model.node_ids)
+            some = ", ".join(str(int(i)) for i in ids[:: max(1, ids.size // 5)][:5])
+            raise ValueError(
+                f"node {nid} in {item!r} is not kept by this tyre model ({ids.size} nodes "
+                f"kept, ids {int(ids.min())}..{int(ids.max())}, e.g. {some}): use c:{d} (the "
+                "contact centre) or a kept node id"
+            ) from None
         out.append((nid, d))
     return out
 
@@ -77,11 +86,23 @@ def parse_range(text: str) -> np.ndarray:
 
 
 def add_damping_args(p) -> None:
-    p.add_argument("--alpha", type=float, default=30.0, help="Rayleigh alpha, 1/s (default 30)")
-    p.add_argument("--beta", type=float, default=1e-4, help="Rayleigh beta, s (default 1e-4)")
+    from ._options import number
+
+    p.add_argument(
+        "--alpha",
+        type=number("1/s", low=0, strict=False, example="30"),
+        default=30.0,
+        help="Rayleigh alpha, 1/s (default 30)",
+    )
+    p.add_argument(
+        "--beta",
+        type=number("s", low=0, strict=False, example="1e-4"),
+        default=1e-4,
+        help="Rayleigh beta, s (default 1e-4)",
+    )
     p.add_argument(
         "--rolling-radius",
-        type=float,
+        type=number("m", low=0, example="0.3"),
         default=None,
         help="rolling radius, m (default: the model's)",
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ._common import TYRE_HELP, add_damping_args, emit_json, load_model, tyre_kwargs
+from ._options import number
 
 __all__ = ["register"]
 
@@ -17,12 +18,17 @@ def register(sub) -> None:
     p.add_argument("basis", metavar="BASIS", help=TYRE_HELP)
     p.add_argument(
         "--speed-kmh",
-        type=float,
+        type=number("km/h", example="60"),
         nargs="+",
         default=[0.0, 60.0, 100.0],
         help="speeds, km/h (default 0 60 100)",
     )
-    p.add_argument("--n", type=int, default=20, help="how many frequencies to print (default 20)")
+    p.add_argument(
+        "--n",
+        type=number("", low=0, integer=True, example="20"),
+        default=20,
+        help="how many frequencies to print (default 20)",
+    )
     add_damping_args(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ._common import TYRE_HELP, add_damping_args, emit_json, load_model, parse_dofs, tyre_kwargs
+from ._options import number
 
 __all__ = ["register"]
 
@@ -14,7 +15,12 @@ def register(sub) -> None:
         description="Evaluates Eq. (28) on t = 0, dt, ..., duration.",
     )
     p.add_argument("basis", metavar="BASIS", help=TYRE_HELP)
-    p.add_argument("--speed-kmh", type=float, default=100.0, help="speed, km/h (default 100)")
+    p.add_argument(
+        "--speed-kmh",
+        type=number("km/h", example="100"),
+        default=100.0,
+        help="speed, km/h (default 100)",
+    )
     p.add_argument(
         "--response",
         nargs="+",
@@ -22,8 +28,18 @@ def register(sub) -> None:
         help="response DOFs NODE:DIR (node id, or c = contact centre; DIR x|y|z)",
     )
     p.add_argument("--excitation", nargs="+", default=["c:z"], help="excitation DOFs NODE:DIR")
-    p.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
-    p.add_argument("--duration", type=float, default=0.02, help="duration, s (default 0.02)")
+    p.add_argument(
+        "--dt",
+        type=number("s", low=0, example="1e-4"),
+        default=1e-4,
+        help="time step, s (default 1e-4)",
+    )
+    p.add_argument(
+        "--duration",
+        type=number("s", low=0, example="0.02"),
+        default=0.02,
+        help="duration, s (default 0.02)",
+    )
     p.add_argument("--out", default="green.h5", help="output HDF5 file (default green.h5)")
     p.add_argument("--plot", default=None, help="also write a PNG plot here")
     add_damping_args(p)
@@ -36,9 +52,11 @@ def run(args) -> int:
     import numpy as np
 
     from ..rolling import RollingTyre
+    from ._common import check_output_path
 
-    if args.dt <= 0 or args.duration <= 0:
-        raise ValueError("--dt and --duration must be > 0 s")
+    check_output_path(args.out, "--out")
+    if args.plot:
+        check_output_path(args.plot, "--plot")
     model = load_model(args.basis)
     resp = parse_dofs(args.response, model)
     exc = parse_dofs(args.excitation, model)

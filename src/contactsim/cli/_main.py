@@ -27,8 +27,19 @@ class CLIError(Exception):
     """A user-facing error: printed without a traceback, exit code 2."""
 
 
+def _is_input_error(exc: RuntimeError) -> bool:
+    """A RuntimeError the user fixes with the options (an unstable pole: speed, damping;
+    a failed contact solve: the solver), not a bug."""
+    from ..contact import ContactSolveError
+    from ..rolling import UnstablePoleError
+
+    return isinstance(exc, UnstablePoleError | ContactSolveError)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    from ._options import Parser
+
+    parser = Parser(
         prog="contactsim",
         description="Time-domain tyre/road contact with Green's functions of the loaded "
         "rolling tyre (M-ALE). Units: SI inside; speeds in km/h at the CLI.",
@@ -49,19 +60,43 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or (argv[0].startswith("-") and argv[0] not in ("-h", "--help", "--version")):
         # no subcommand: the main job (simulate) on the built-in defaults, with any options
         argv = ["simulate", *argv]
-    args = parser.parse_args(argv)
+    from ._hints import cli_message, command_flags, command_parser
+
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # refused by the subcommand, so the message points at its --help
+        command_parser(parser, argv).error(f"unrecognized arguments: {' '.join(extra)}")
+    import signal
+    import warnings
+
     from ._signals import exit_code, install_handlers, last_signal
 
+    flags = command_flags(parser, argv)
+    command = args.command
+
+    def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+        # one line per warning, in the words of this command (no source line)
+        text = cli_message(str(message), flags)
+        print(f"contactsim {command}: {category.__name__}: {text}", file=sys.stderr)
+
+    old_handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    old_show = warnings.showwarning
+    warnings.showwarning = show_warning
     # SIGTERM (a scheduler, `timeout`, `kill`) ends a command like Ctrl-C: with a message
     install_handlers()
     try:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
-        import signal
-
         name = signal.Signals(last_signal() or signal.SIGINT).name
-        print(f"contactsim {args.command}: interrupted ({name})", file=sys.stderr)
+        print(f"contactsim {command}: interrupted ({name})", file=sys.stderr)
         return exit_code()
-    except (CLIError, ValueError, FileNotFoundError, OSError) as exc:
-        print(f"contactsim {args.command}: error: {exc}", file=sys.stderr)
+    except (CLIError, ValueError, FileNotFoundError, OSError, RuntimeError) as exc:
+        if isinstance(exc, RuntimeError) and not _is_input_error(exc):
+            raise
+        print(f"contactsim {command}: error: {cli_message(str(exc), flags)}", file=sys.stderr)
         return 2
+    finally:
+        warnings.showwarning = old_show
+        # main() called in-process (tests, scripts) leaves the caller's handlers as they were
+        for s, h in old_handlers.items():
+            if h is not None:
+                signal.signal(s, h)

@@ -8,6 +8,8 @@ __all__ = ["register"]
 
 
 def register(subparsers) -> None:
+    from ._options import number
+
     p = subparsers.add_parser(
         "report",
         help="reproduce the paper's study: Figs. 3, 4, 6, 7, contact forces, summary.md",
@@ -28,7 +30,10 @@ def register(subparsers) -> None:
         "tyre's builder at --heavy-load",
     )
     p.add_argument(
-        "--heavy-load", type=float, default=4350.0, help="second load of Fig. 3, N (0: none)"
+        "--heavy-load",
+        type=number("N", low=0, strict=False, example="4350"),
+        default=4350.0,
+        help="second load of Fig. 3, N (0: none)",
     )
     p.add_argument(
         "--quick",
@@ -42,13 +47,23 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--contact-speeds-kmh",
-        type=float,
+        type=number("km/h", low=0, strict=False, example="60"),
         nargs="*",
         default=[60.0, 100.0],
         help="speeds of the contact runs, km/h (none: skip them)",
     )
-    p.add_argument("--contact-duration", type=float, default=0.1, help="contact run length, s")
-    p.add_argument("--contact-dt", type=float, default=1e-4, help="contact time step, s")
+    p.add_argument(
+        "--contact-duration",
+        type=number("s", low=0, example="0.1"),
+        default=0.1,
+        help="contact run length, s",
+    )
+    p.add_argument(
+        "--contact-dt",
+        type=number("s", low=0, example="1e-4"),
+        default=1e-4,
+        help="contact time step, s",
+    )
     p.add_argument("--json", action="store_true", help="print the verdicts as one JSON object")
     p.set_defaults(func=_handler)
 

@@ -20,10 +20,23 @@ __all__ = ["register"]
 #: given: the paper's 2750 N
 DEFAULT_LOAD_N = 2750.0
 
+#: exit status of a run saved after an interrupt (SIGINT/SIGTERM once steps were computed)
+EXIT_PARTIAL = 3
+
+EXIT_CODES = (
+    "Exit status: 0 the run completed and was saved; 2 a usage or input error (one line on "
+    "stderr, nothing computed), or a contact solve that failed (the steps before it are "
+    f"saved); {EXIT_PARTIAL} interrupted (Ctrl-C or SIGTERM) after steps were computed: the "
+    "steps so far are saved, marked interrupted; 130 (SIGINT) or 143 (SIGTERM) interrupted "
+    "before any step was computed (during set-up or before the first step): nothing is "
+    "written."
+)
+
 
 def register(subparsers) -> None:
     from ..roads import SPEC_HELP
     from ._common import TYRE_HELP, add_damping_args
+    from ._options import number
 
     p = subparsers.add_parser(
         "simulate",
@@ -32,12 +45,28 @@ def register(subparsers) -> None:
         "step (vehicle-fixed frame, M-ALE Green's functions). Writes an HDF5 result "
         "(datasets t, node_force, node_disp, total_force, contact_area, centroid, ...). "
         "Ctrl-C stops the run and saves the steps computed so far (marked interrupted).",
+        epilog=EXIT_CODES,
     )
     p.add_argument("--tyre", default="builtin:fe3d", help=TYRE_HELP + " (default builtin:fe3d)")
     p.add_argument("--road", default=DEFAULT_ROAD, help=SPEC_HELP + f" (default {DEFAULT_ROAD})")
-    p.add_argument("--speed-kmh", type=float, default=80.0, help="travel speed, km/h (default 80)")
-    p.add_argument("--duration", type=float, default=0.5, help="simulated time, s (default 0.5)")
-    p.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
+    p.add_argument(
+        "--speed-kmh",
+        type=number("km/h", low=0, strict=False, example="80"),
+        default=80.0,
+        help="travel speed, km/h (default 80)",
+    )
+    p.add_argument(
+        "--duration",
+        type=number("s", low=0, example="0.5"),
+        default=0.5,
+        help="simulated time, s (default 0.5)",
+    )
+    p.add_argument(
+        "--dt",
+        type=number("s", low=0, example="1e-4"),
+        default=1e-4,
+        help="time step, s (default 1e-4)",
+    )
     p.add_argument(
         "--engine",
         choices=["recursive", "direct", "table"],
@@ -46,7 +75,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--history",
-        type=int,
+        type=number("steps", low=0, integer=True, example="2000"),
         default=None,
         help="convolution length of direct/table, steps (default: whole run)",
     )
@@ -58,26 +87,26 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--tread-modulus-mpa",
-        type=float,
+        type=number("MPa", low=0, example="5"),
         default=DEFAULT_TREAD_MODULUS / 1e6,
         help=f"tread rubber Young's modulus, MPa (default {DEFAULT_TREAD_MODULUS / 1e6:g})",
     )
     p.add_argument(
         "--tread-thickness-mm",
-        type=float,
+        type=number("mm", low=0, example="8"),
         default=DEFAULT_TREAD_THICKNESS * 1e3,
         help=f"tread thickness, mm (default {DEFAULT_TREAD_THICKNESS * 1e3:g}; Winkler k = E/h "
         f"= {DEFAULT_TREAD_MODULUS / DEFAULT_TREAD_THICKNESS:.3g} N/m^3)",
     )
     p.add_argument(
         "--load-n",
-        type=float,
+        type=number("N", low=0, example="2750"),
         default=None,
         help=f"static load for an unloaded basis, N (default {DEFAULT_LOAD_N:g})",
     )
     p.add_argument(
         "--deflection-mm",
-        type=float,
+        type=number("mm", low=0, example="10"),
         default=None,
         help="press an unloaded basis onto the road by this deflection, mm",
     )
@@ -216,7 +245,14 @@ def _check_memory(run) -> None:
 def handler(args) -> int:
     from ..contact import ContactSolveError
     from ._common import emit_json
-    from ._signals import atomic_output, exit_code, held_signals, install_handlers, run_setup
+    from ._signals import (
+        atomic_output,
+        exit_code,
+        held_signals,
+        install_handlers,
+        last_signal,
+        run_setup,
+    )
 
     if args.deflection_mm is not None and args.load_n is not None:
         raise CLIError("give --load-n or --deflection-mm, not both")
@@ -248,6 +284,16 @@ def handler(args) -> int:
     finally:
         if bar is not None:
             bar.close()
+    if result.interrupted and result.n_steps == 0 and failure is None:
+        # stopped before the first step: there is nothing worth a file
+        import signal
+
+        name = signal.Signals(last_signal() or signal.SIGINT).name
+        print(
+            f"contactsim simulate: interrupted ({name}) before the first step; nothing was written",
+            file=sys.stderr,
+        )
+        return exit_code()
     with held_signals() as held:
         result.params["tyre_spec"] = str(args.tyre)
         result.params["road_spec"] = str(args.road)
@@ -305,10 +351,11 @@ def handler(args) -> int:
     if failure is not None:
         raise CLIError(f"{failure} (partial result saved to {args.out})")
     if interrupted:
+        what = "the partial result is in" if result.interrupted else "the whole result was saved to"
         print(
             f"contactsim simulate: interrupted after {summary['steps']} of {run.n_steps} "
-            f"steps; the partial result is in {args.out}",
+            f"steps; {what} {args.out} (exit {EXIT_PARTIAL})",
             file=sys.stderr,
         )
-        return exit_code()
+        return EXIT_PARTIAL
     return 0

@@ -12,6 +12,7 @@ the kernels without copying any of it.
 from __future__ import annotations
 
 import math
+import numbers
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -297,6 +298,44 @@ class Run:
         return build(nt)
 
 
+#: unit and admissible range of each number option of :func:`prepare_run`:
+#: (unit, lower bound or None, bound exclusive, whole number)
+_NUMBERS = {
+    "speed_kmh": ("in km/h", None, False, False),
+    "duration": ("in s", 0.0, True, False),
+    "dt": ("in s", 0.0, True, False),
+    "tread_modulus": ("in Pa", 0.0, True, False),
+    "tread_thickness": ("in m", 0.0, True, False),
+    "k_winkler": ("in N/m^3", 0.0, True, False),
+    "nu": ("(Poisson's ratio, at most 0.5)", -1.0, True, False),
+    "deflection": ("in m", 0.0, True, False),
+    "load": ("in N", 0.0, True, False),
+    "history": ("of steps", 0.0, True, True),
+    "xi0": ("in m", None, False, False),
+    "lcp_tol": ("(relative)", 0.0, True, False),
+    "lcp_max_iter": ("of iterations", 0.0, True, True),
+}
+
+
+def _check_numbers(**values: Any) -> None:
+    """TypeError for a number option that is not a real number (a str, a bool), ValueError
+    for one that is NaN, infinite or out of range; each names the option and its unit.
+    None passes (the option's default)."""
+    for name, v in values.items():
+        if v is None and name not in ("duration", "dt"):
+            continue
+        unit, low, strict, whole = _NUMBERS[name]
+        kind = "a whole number" if whole else "a real number"
+        if isinstance(v, bool) or not isinstance(v, numbers.Integral if whole else numbers.Real):
+            raise TypeError(f"{name} must be {kind} {unit}, got {type(v).__name__} {v!r}")
+        bad = not math.isfinite(v) or (low is not None and (v <= low if strict else v < low))
+        if name == "nu":
+            bad = bad or v > 0.5
+        if bad:
+            rng = "" if low is None else f" {'>' if strict else '>='} {low:g}"
+            raise ValueError(f"{name} must be a finite number{rng} {unit}, got {v!r}")
+
+
 def prepare_run(
     tyre: RollingTyre | RollingModel | ModalBasis | ContactSystem | str,  # noqa: F821
     road: Road | str,  # noqa: F821
@@ -343,9 +382,21 @@ def prepare_run(
     t_start = time.perf_counter()
     if engine not in ENGINES:
         raise ValueError(f"unknown engine {engine!r}: use one of {', '.join(ENGINES)}")
-    for name, v in (("duration", duration), ("dt", dt)):
-        if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
-            raise ValueError(f"{name} must be a finite positive time in s, got {v!r}")
+    _check_numbers(
+        speed_kmh=speed_kmh,
+        duration=duration,
+        dt=dt,
+        tread_modulus=tread_modulus,
+        tread_thickness=tread_thickness,
+        k_winkler=k_winkler,
+        nu=nu,
+        deflection=deflection,
+        load=load,
+        history=history,
+        xi0=xi0,
+        lcp_tol=lcp_tol,
+        lcp_max_iter=lcp_max_iter,
+    )
     nsteps = int(round(duration / dt))
     if nsteps < 1:
         raise ValueError(f"duration {duration} s is shorter than one step dt = {dt} s")

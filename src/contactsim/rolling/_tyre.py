@@ -15,6 +15,8 @@ eigensolution itself is :func:`contactsim.rolling.solve_state_space`.
 
 from __future__ import annotations
 
+import math
+import numbers
 from collections.abc import Sequence
 
 import numpy as np
@@ -143,9 +145,20 @@ class RollingTyre:
         """Tyre rolling at ``speed_kmh`` (km/h) with ``Omega = V / rolling_radius`` (m)."""
         if isinstance(model, ModalBasis):
             model = RollingModel.from_basis(model)
-        r = float(rolling_radius or model.rolling_radius)
-        if not r > 0:
-            raise ValueError(f"rolling radius must be > 0 m, got {r}")
+        for name, v, unit in (
+            ("speed_kmh", speed_kmh, "km/h"),
+            ("rolling_radius", rolling_radius, "m"),
+        ):
+            if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real)):
+                raise TypeError(
+                    f"{name} must be a real number in {unit}, got {type(v).__name__} {v!r}"
+                )
+        # 0 is refused, not taken for "the model's radius"
+        r = float(model.rolling_radius if rolling_radius is None else rolling_radius)
+        if not r > 0 or not math.isfinite(r):
+            raise ValueError(f"rolling radius must be a finite number > 0 m, got {r:g}")
+        if not math.isfinite(speed_kmh):
+            raise ValueError(f"speed_kmh must be a finite speed in km/h, got {speed_kmh!r}")
         tyre = cls(model, spin=float(speed_kmh) * KMH / r, **kwargs)
         tyre._rolling_radius = r
         return tyre

@@ -1,0 +1,115 @@
+"""Checked option types and the one-line parser of the command line.
+
+Every number option parses through :func:`number` so that a bad value is refused when the
+command line is read, with a message naming the option, the unit and an example, instead of
+a traceback or a silently ignored value later. :class:`Parser` prints such errors as one
+line and reads negative numbers such as ``-1e-4`` as values (argparse alone takes them for
+options), so they reach the check and are refused with a reason.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+from collections.abc import Callable
+from typing import NoReturn
+
+__all__ = ["Parser", "number", "speed_list"]
+
+#: a negative number as a value, scientific notation and inf/nan included
+_NEGATIVE_NUMBER = re.compile(
+    r"^-(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE
+)
+
+
+class Parser(argparse.ArgumentParser):
+    """``argparse.ArgumentParser`` whose errors are one line (``PROG: error: MESSAGE (see
+    PROG --help)``, exit 2) and which reads ``-1e-4`` or ``-inf`` as a value."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
+    def error(self, message: str) -> NoReturn:
+        message = " ".join(message.split())
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def number(
+    unit: str,
+    *,
+    low: float | None = None,
+    strict: bool = True,
+    integer: bool = False,
+    example: str | None = None,
+) -> Callable[[str], float | int]:
+    """An argparse ``type=`` for a finite number in ``unit``, optionally bounded below.
+
+    Parameters
+    ----------
+    unit : str
+        Unit shown in the message (``"s"``, ``"km/h"``, ``"mm"``, ``"steps"``; ``""`` for
+        none).
+    low : float, optional
+        Lower bound; ``strict`` makes it exclusive (> low), else inclusive (>= low).
+    integer : bool
+        Parse a whole number (an ``int``).
+    example : str, optional
+        A valid value for the message (``"1e-4"``).
+
+    Returns
+    -------
+    callable
+        ``str -> float`` (or ``int``) raising ``argparse.ArgumentTypeError``.
+    """
+    what = "a whole number" if integer else "a number"
+    if low is not None:
+        what += f" {'>' if strict else '>='} {low:g}"
+    if unit:
+        what += f" ({unit})"
+    tail = f", e.g. {example}" if example else ""
+
+    def parse(text: str) -> float | int:
+        try:
+            v: float | int = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text!r}{tail}") from None
+        ok = math.isfinite(v) and (
+            low is None or (v > low if strict else v >= low)  # NaN fails both
+        )
+        if not ok:
+            raise argparse.ArgumentTypeError(f"must be {what}, got {text}{tail}")
+        return v
+
+    parse.__name__ = "int" if integer else "float"
+    return parse
+
+
+def speed_list(text: str) -> list[float]:
+    """Speeds ``"0:120:10"`` (START:STOP:STEP, inclusive) or ``"0,60,100"``, km/h; finite
+    numbers only, an error message naming the expected forms otherwise."""
+    forms = "START:STOP:STEP (e.g. 0:120:10) or a comma list (e.g. 0,60,100), km/h"
+    try:
+        if ":" in text:
+            parts = [float(p) for p in text.split(":")]
+        else:
+            parts = [float(p) for p in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"speeds must be {forms}, got {text!r}") from None
+    if not parts or not all(math.isfinite(p) for p in parts):
+        raise argparse.ArgumentTypeError(f"speeds must be finite: {forms}, got {text!r}")
+    if ":" in text:
+        if len(parts) != 3 or parts[2] <= 0 or parts[1] < parts[0]:
+            raise argparse.ArgumentTypeError(
+                f"speeds {text!r} must be START:STOP:STEP with STOP >= START and STEP > 0 "
+                "(e.g. 0:120:10)"
+            )
+        a, b, st = parts
+        n = math.floor((b - a) / st + 0.5) + 1
+        if n > 100_000:
+            raise argparse.ArgumentTypeError(
+                f"speeds {text!r} give {n} speeds: use a larger STEP (e.g. 0:120:10)"
+            )
+        return [a + k * st for k in range(n)]
+    return parts
