@@ -74,6 +74,8 @@ def _finish(proc, fe):
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_signal_during_the_loop_saves_the_steps_so_far(tmp_path, sig):
+    """Exit 3: the steps computed so far are saved (the set-up's 128 + signal means
+    nothing was written)."""
     out = tmp_path / "run.h5"
     n_total = 3_000_000
     proc, err, fe = _start(
@@ -86,7 +88,7 @@ def test_signal_during_the_loop_saves_the_steps_so_far(tmp_path, sig):
     proc.send_signal(sig)
     stdout = _finish(proc, fe)
     text = err.read_text()
-    assert proc.returncode == 128 + sig, text
+    assert proc.returncode == 3, text  # a partial result saved (not 128 + sig)
     assert "Traceback" not in text, text
     assert "INTERRUPTED" in stdout and "partial result is in" in text, (stdout, text)
     r = SimulationResult.load(out)
@@ -139,3 +141,45 @@ def test_outputs_are_checked_before_the_work(tmp_path, target, message):
     assert len(lines) == 1 and message in lines[0] and "--out" in lines[0], p.stderr
     assert "eigen-solve" not in p.stderr  # refused before the set-up
     print(f"refused in {time.monotonic() - t0:.2f} s")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_signal_before_the_first_step_writes_nothing(tmp_path, capsys, monkeypatch, sig):
+    """The loop stopped before it computed a step (in-process: the road lookup of the first
+    chunk raises the interrupt, the moment a signal would land there): 128 + signal, no
+    file, one line."""
+    import contactsim.contact._run as run_module
+    from contactsim.cli import _signals, main
+
+    heights = run_module.road_heights
+    calls = []
+
+    def interrupted_first_chunk(*args, **kw):
+        calls.append(1)
+        if len(calls) == 2:  # call 1 is the static start in the set-up
+            _signals._state["signal"] = sig
+            raise KeyboardInterrupt
+        return heights(*args, **kw)
+
+    monkeypatch.setattr(run_module, "road_heights", interrupted_first_chunk)
+    monkeypatch.setitem(_signals._state, "signal", None)
+    out = tmp_path / "run.h5"
+    rc = main(["simulate", "--tyre", "builtin:ring-loaded", "--road", "flat",
+               "--duration", "0.01", "--out", str(out), "--no-progress"])  # fmt: skip
+    cap = capsys.readouterr()
+    assert rc == 128 + sig, cap.err
+    name = signal.Signals(sig).name
+    assert cap.err.strip().splitlines() == [
+        f"contactsim simulate: interrupted ({name}) before the first step; nothing was written"
+    ]
+    assert cap.out == "" and not list(tmp_path.iterdir())
+
+
+def test_exit_codes_are_in_the_help(capsys):
+    from contactsim.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "3 interrupted (Ctrl-C or SIGTERM) after steps were computed" in text
+    assert "130 (SIGINT) or 143 (SIGTERM) interrupted before any step" in text

@@ -39,7 +39,7 @@ def _extend(m: re.Match[str], flags: Collection[str]) -> str:
     shorter = "a shorter --duration" if "--duration" in flags else "a shorter run"
     return (
         f"Extend it with 'contactsim road make ROAD --length-m {need} --repeat --out long.npz' "
-        f"(or --mirror) and pass long.npz as the road, or use {shorter}"
+        f"and pass long.npz as the road, or use {shorter}"
     )
 
 

@@ -17,10 +17,10 @@ from typing import NoReturn
 
 __all__ = ["Parser", "number", "speed_list"]
 
-#: a negative number as a value, scientific notation and inf/nan included
-_NEGATIVE_NUMBER = re.compile(
-    r"^-(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|inf|infinity|nan)$", re.IGNORECASE
-)
+#: a negative number as a value (scientific notation, inf/nan, and lists such as
+#: ``-20,0,20`` or ``-20:20:10`` included), not an option
+_NUM = r"(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|inf|infinity|nan)"
+_NEGATIVE_NUMBER = re.compile(rf"^-{_NUM}(?:[,:][-+]?{_NUM})*$", re.IGNORECASE)
 
 
 class Parser(argparse.ArgumentParser):
