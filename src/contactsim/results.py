@@ -317,12 +317,26 @@ class SimulationResult:
         """Time step, s."""
         return float(self.params.get("dt", self.t[1] - self.t[0] if self.t.size > 1 else 0.0))
 
-    def summary(self) -> dict[str, float]:
+    def summary(self) -> dict[str, Any]:
         """Mean, peak and RMS total force (N), mean contact area (mm^2), runtime (s),
-        real-time factor (simulated time / runtime) and the number of steps."""
+        real-time factor (simulated time / runtime), the number of steps, and the
+        1/3-octave levels of the total force.
+
+        ``third_octave`` holds ``centre_hz``, ``rms_N`` and ``level_db`` (dB re 1 N, None
+        for a band with no power) of the bands the run resolves
+        (:meth:`third_octave_spectrum`, mean removed); all empty for fewer than 4 steps.
+        """
         F = self.total_force
         runtime = float(self.params.get("runtime_s", float("nan")))
         sim_time = float(self.t[-1] - self.t[0]) if self.t.size else 0.0
+        bands: dict[str, list] = {"centre_hz": [], "rms_N": [], "level_db": []}
+        if self.t.size >= 4:
+            centres, rms, level = self.third_octave_spectrum()
+            bands = {
+                "centre_hz": [float(c) for c in centres],
+                "rms_N": [float(r) for r in rms],
+                "level_db": [float(v) if math.isfinite(v) else None for v in level],
+            }
         return {
             "mean_force_N": float(np.mean(F)),
             "peak_force_N": float(np.max(F)),
@@ -332,6 +346,7 @@ class SimulationResult:
             "realtime_factor": sim_time / runtime if runtime > 0 else float("nan"),
             "steps": int(self.n_steps),
             "interrupted": self.interrupted,
+            "third_octave": bands,
         }
 
     def third_octave_spectrum(
@@ -470,14 +485,19 @@ class SimulationResult:
 
     # ------------------------------------------------------------------ views
     def plot(self, path: str | os.PathLike | None = None) -> matplotlib.figure.Figure:  # noqa: F821
-        """Quick figure: total force, contact area, centroid x and the last force map.
+        """Quick figure: total force, contact area, centroid x, the last force map and the
+        1/3-octave spectrum of the total force (:meth:`third_octave_spectrum`).
 
         Returns the matplotlib Figure; saved to ``path`` (png, pdf, ...) when given. Drawn
         by :func:`contactsim.viz.plot_result`.
         """
         from .viz import plot_result
 
-        return plot_result(self, path)
+        spectrum = None
+        if self.t.size >= 4:
+            centres, _, level = self.third_octave_spectrum()
+            spectrum = (centres, level)
+        return plot_result(self, path, spectrum=spectrum)
 
     def log_rerun(self, path: str | os.PathLike | None, **kwargs) -> LogStats:  # noqa: F821
         """Write an .rrd recording (total force and centroid series, the contact patch as

@@ -3,6 +3,7 @@ and figure) and print a summary. Speeds in km/h, deflections in mm; SI inside.""
 
 from __future__ import annotations
 
+import math
 import sys
 
 import numpy as np
@@ -242,6 +243,33 @@ def _check_memory(run) -> None:
         )
 
 
+#: nominal mantissas of the base-10 1/3-octave band centres 10^(k/10)
+_NOMINAL = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
+
+
+def _third_octave_table(bands: dict, per_row: int = 10) -> list[str]:
+    """Text lines of the 1/3-octave total-force levels (dB re 1 N), ``per_row`` bands a row."""
+    centres, levels = bands["centre_hz"], bands["level_db"]
+    if not centres:
+        return ["  1/3-octave force levels: none (the run is too short to resolve a band)"]
+
+    def hz(f: float) -> str:  # the nominal band label (IEC 61260 / ISO 266): 125, 1.6k
+        k = round(10 * math.log10(f))
+        nominal = _NOMINAL[k % 10] * 10.0 ** (k // 10)
+        return f"{nominal / 1e3:g}k" if nominal >= 1e3 else f"{nominal:g}"
+
+    lines = [
+        f"  1/3-octave total-force levels, dB re 1 N (mean removed; {len(centres)} bands "
+        f"resolved, {hz(centres[0])}..{hz(centres[-1])} Hz):"
+    ]
+    for i in range(0, len(centres), per_row):
+        row_f = centres[i : i + per_row]
+        row_l = levels[i : i + per_row]
+        lines.append("    Hz " + "".join(f"{hz(f):>7}" for f in row_f))
+        lines.append("    dB " + "".join("   -inf" if v is None else f"{v:7.1f}" for v in row_l))
+    return lines
+
+
 def handler(args) -> int:
     from ..contact import ContactSolveError
     from ._common import emit_json
@@ -343,6 +371,8 @@ def handler(args) -> int:
             f"  mean contact area {summary['mean_contact_area_mm2']:.1f} mm^2, centroid x "
             f"{np.nanmean(result.centroid[:, 0]) * 1e3:+.2f} mm (mean)"
         )
+        for line in _third_octave_table(summary["third_octave"]):
+            print(line)
         print(
             f"  runtime {summary['runtime_s']:.3f} s, real-time factor "
             f"{summary['realtime_factor']:.3g} (simulated / wall time); wrote {args.out}"
