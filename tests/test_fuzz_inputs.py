@@ -7,6 +7,7 @@ traceback. Hypothesis draws the inputs (fixed example budgets, no deadlines, no 
 """
 
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -245,3 +246,113 @@ def test_cli_road_info_on_garbage_prints_one_error_line(tmp_path, name, data):
     assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
     assert len(lines) == 1 and lines[0].startswith("contactsim road: error:"), p.stderr
     assert str(f) in lines[0] and not p.stdout
+
+
+# ------------------------------------------------------------------ simulate options
+# Values for each option: valid ones, edge cases and junk. Valid times stay tiny (at most
+# ~200 steps) so that every example that runs is cheap; junk times that would mean billions
+# of steps must be refused by the memory checks, not run.
+_SIM_BAD = ["", "abc", "nan", "-nan", "inf", "-inf", "1e400", "0", "-0", "-1", "1,5", "0x10"]
+_SIM_VALUES = {
+    "--speed-kmh": ["80", "0", "30.5", "300", "-80", "1e6"],
+    "--duration": ["0.001", "0.002", "1e-5", "1e-9", "1e9", "1e300"],
+    "--dt": ["1e-4", "5e-5", "2e-5", "-1e-4", "1e-3", "1e-300", "1e-7"],
+    "--tread-thickness-mm": ["8", "0.5", "200", "-8", "1e-30"],
+    "--tread-modulus-mpa": ["5", "0.01", "1e4", "-5", "1e-30"],
+    "--engine": ["recursive", "direct", "table", "fft"],
+    "--history": ["1", "5", "1000", "2.5", "-3", "1e3"],
+    "--tread": ["winkler", "halfspace", "layer", "none", "hertz"],
+    "--lcp": ["auto", "bpp", "pgs", "cg"],
+    "--rolling-radius": ["0.3", "0.25", "5", "-0.3", "1e-9"],
+    "--alpha": ["30", "0", "1e4", "-30"],
+    "--beta": ["1e-4", "0", "1e-2", "-1e-4"],
+    "--load-n": ["2750", "-1"],
+}
+_SIM_FLAGS = sorted(_SIM_VALUES)
+SIM_FUZZ = settings(
+    max_examples=80,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+    derandomize=True,
+)
+
+
+@st.composite
+def simulate_options(draw):
+    argv = []
+    flags = draw(st.lists(st.sampled_from(_SIM_FLAGS), min_size=1, max_size=5, unique=True))
+    for flag in flags:
+        # mostly the option's own values (valid and edge), so most runs reach the library
+        junk = draw(st.integers(0, 4)) == 0
+        value = draw(
+            st.one_of(
+                st.sampled_from(_SIM_BAD),
+                st.floats(allow_nan=True, allow_infinity=True, width=32).map(repr),
+                st.floats(-1e3, 1e3).map(lambda v: f"{v:.3g}"),
+            )
+            if junk
+            else st.sampled_from(_SIM_VALUES[flag])
+        )
+        argv += [flag, value]
+    if "--duration" not in flags:
+        argv += ["--duration", "0.001"]
+    if draw(st.booleans()):
+        argv.append("--allow-coarse-dt")
+    return argv
+
+
+def _named_flags(text: str) -> set[str]:
+    text = re.sub(r"'contactsim [^']*'", "", text)  # another command's line, quoted
+    return set(re.findall(r"(?<![\w-])--[a-z][a-z0-9-]*", text))
+
+
+@pytest.fixture(scope="module")
+def ring_file(tmp_path_factory):
+    """builtin:ring-loaded saved once: the fuzz examples load it instead of building the
+    loaded ring (~1 s) each time; it is the same tyre."""
+    from contactsim import resolve_model
+
+    path = tmp_path_factory.mktemp("tyre") / "ring-loaded.h5"
+    resolve_model("builtin:ring-loaded").save(path)
+    return str(path)
+
+
+@pytest.mark.usefixtures("contact_kernels")
+@SIM_FUZZ
+@given(options=simulate_options(), road=st.sampled_from(["flat", "sine:amp=0.1mm,wl=20mm"]))
+def test_cli_simulate_options_end_in_a_result_or_one_error_line(ring_file, capsys, options, road):
+    from contactsim.cli import main
+    from contactsim.cli._hints import command_flags
+    from contactsim.cli._main import build_parser
+    from contactsim.results import SimulationResult
+
+    with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / "run.h5"
+        argv = ["simulate", "--tyre", ring_file, "--road", road, *options,
+                "--out", str(out), "--no-rrd", "--no-progress", "--json"]  # fmt: skip
+        capsys.readouterr()
+        try:
+            rc = main(argv)
+        except SystemExit as exc:  # refused by the parser
+            rc = exc.code
+        cap = capsys.readouterr()
+        lines = cap.err.strip().splitlines()
+        assert "Traceback" not in cap.err, (argv, cap.err)
+        assert rc in (0, 2), (argv, rc, cap.err)
+        errors = [line for line in lines if ": error: " in line]
+        others = [line for line in lines if line not in errors]
+        # besides the error, only one-line warnings of this command
+        assert all(line.startswith("contactsim simulate: ") for line in others), cap.err
+        if rc == 2:
+            assert len(errors) == 1 and errors[0].startswith("contactsim simulate: error: "), (
+                argv,
+                cap.err,
+            )
+            if "unrecognized arguments" not in errors[0]:
+                flags = command_flags(build_parser(), argv)
+                assert _named_flags(errors[0]) <= flags, (argv, errors[0])
+        else:
+            assert not errors, cap.err
+            r = SimulationResult.load(out)
+            assert r.n_steps >= 1 and not r.interrupted
+            assert np.all(np.isfinite(r.total_force))

@@ -43,6 +43,16 @@ def _extend(m: re.Match[str], flags: Collection[str]) -> str:
     )
 
 
+def _lcp_failed(flags: Collection[str]) -> str:
+    tread = [f for f in ("--tread-modulus-mpa", "--tread-thickness-mm") if f in flags]
+    if not tread:
+        return "the contact compliance may be ill-conditioned"
+    return (
+        f"the contact compliance may be ill-conditioned: check {' and '.join(tread)} for "
+        "extreme values"
+    )
+
+
 def _reader_hint(flag: str, spec_key: str, value: str) -> Callable[..., str]:
     def fix(m: re.Match[str], flags: Collection[str]) -> str:
         if flag in flags:
@@ -65,7 +75,8 @@ _RULES: list[Rule] = [
     # contact/_lcp.py
     (re.compile(r"lcp='pgs' needs"), lambda m, f: "--lcp pgs needs"),
     (re.compile(r"use lcp='bpp' or 'auto'"), lambda m, f: "use --lcp bpp or --lcp auto"),
-    (re.compile(r"or use method='bpp'"), lambda m, f: "or use --lcp bpp"),
+    (re.compile(r"raise the iteration cap, loosen the tolerance, or use method='bpp'"),
+     lambda m, f: _lcp_failed(f)),
     # rolling/_tyre.py: an unstable pole
     (re.compile(r"Use skew_symmetrize=True, more damping, a lower speed, or allow_unstable=True "
                 r"to inspect them"),

@@ -29,11 +29,12 @@ class CLIError(Exception):
 
 def _is_input_error(exc: RuntimeError) -> bool:
     """A RuntimeError the user fixes with the options (an unstable pole: speed, damping;
-    a failed contact solve: the solver), not a bug."""
-    from ..contact import ContactSolveError
+    a failed contact solve, static or in the loop: the tread numbers, the solver), not a
+    bug."""
+    from ..contact import ContactSolveError, LCPError
     from ..rolling import UnstablePoleError
 
-    return isinstance(exc, UnstablePoleError | ContactSolveError)
+    return isinstance(exc, UnstablePoleError | ContactSolveError | LCPError)
 
 
 def build_parser() -> argparse.ArgumentParser:

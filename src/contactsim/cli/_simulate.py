@@ -227,6 +227,15 @@ def _setup(args, phase: list[str]):
     return run
 
 
+def _too_long(args, exc: BaseException) -> str:
+    n = args.duration / args.dt
+    what = str(exc).split(" for an array")[0].replace("Unable to allocate", "needs")
+    return (
+        f"this run cannot be held in memory ({n:.3g} steps of {args.dt:g} s; {what}): use a "
+        "much shorter --duration or a coarser --dt"
+    )
+
+
 def _check_memory(run) -> None:
     """Refuse a run whose result cannot fit in the memory this machine has free."""
     from ._common import available_memory
@@ -287,7 +296,14 @@ def handler(args) -> int:
     rrd = _check_outputs(args)
     install_handlers()
     phase = ["starting"]
-    run = run_setup(lambda: _setup(args, phase), command="simulate", phase=lambda: phase[0])
+    try:
+        run = run_setup(lambda: _setup(args, phase), command="simulate", phase=lambda: phase[0])
+    except (MemoryError, ValueError) as exc:
+        # numpy refuses the output arrays of a run far beyond this machine before the
+        # memory check can size it: the same advice, one line
+        if isinstance(exc, MemoryError) or "Maximum allowed dimension" in str(exc):
+            raise CLIError(_too_long(args, exc)) from None
+        raise
 
     bar = None
     if not args.no_progress:
