@@ -254,3 +254,21 @@ def test_from_speed_refuses_a_bad_rolling_radius(r):
         RollingTyre.from_speed(model, 60.0, r)
     with pytest.raises(TypeError, match="speed_kmh must be a real number in km/h"):
         RollingTyre.from_speed(model, "60")
+
+
+def test_library_warnings_are_one_line_in_the_commands_words(capsys, tmp_path):
+    """A RoadWarning met by `simulate` is one line naming the road-spec option (simulate has
+    no --datum flag), not Python's two-line warning with a source line."""
+    road = tmp_path / "offset.csv"
+    x = np.arange(0, 3000, 0.5)  # mm
+    road.write_text("x,z\n" + "".join(f"{a:.1f},{1.0 + 0.05 * np.sin(a / 7):.4f}\n" for a in x))
+    argv = ["simulate", "--tyre", RING, "--road", f"{road}:datum=keep", "--duration", "0.001",
+            "--no-rrd", "--no-progress", "--out", str(tmp_path / "r.h5")]  # fmt: skip
+    rc, _, err = _run(capsys, *argv)
+    assert rc == 0, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("contactsim simulate: RoadWarning: "), err
+    assert "--road FILE:datum=mean" in lines[0] and "--datum" not in lines[0].replace(
+        "--road FILE:datum", ""
+    )
+    assert named_flags(lines[0]) <= command_flags(build_parser(), argv)
