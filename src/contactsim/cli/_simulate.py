@@ -3,6 +3,7 @@ and figure) and print a summary. Speeds in km/h, deflections in mm; SI inside.""
 
 from __future__ import annotations
 
+import math
 import sys
 
 import numpy as np
@@ -20,10 +21,23 @@ __all__ = ["register"]
 #: given: the paper's 2750 N
 DEFAULT_LOAD_N = 2750.0
 
+#: exit status of a run saved after an interrupt (SIGINT/SIGTERM once steps were computed)
+EXIT_PARTIAL = 3
+
+EXIT_CODES = (
+    "Exit status: 0 the run completed and was saved; 2 a usage or input error (one line on "
+    "stderr, nothing computed), or a contact solve that failed (the steps before it are "
+    f"saved); {EXIT_PARTIAL} interrupted (Ctrl-C or SIGTERM) after steps were computed: the "
+    "steps so far are saved, marked interrupted; 130 (SIGINT) or 143 (SIGTERM) interrupted "
+    "before any step was computed (during set-up or before the first step): nothing is "
+    "written."
+)
+
 
 def register(subparsers) -> None:
     from ..roads import SPEC_HELP
     from ._common import TYRE_HELP, add_damping_args
+    from ._options import number
 
     p = subparsers.add_parser(
         "simulate",
@@ -32,12 +46,28 @@ def register(subparsers) -> None:
         "step (vehicle-fixed frame, M-ALE Green's functions). Writes an HDF5 result "
         "(datasets t, node_force, node_disp, total_force, contact_area, centroid, ...). "
         "Ctrl-C stops the run and saves the steps computed so far (marked interrupted).",
+        epilog=EXIT_CODES,
     )
     p.add_argument("--tyre", default="builtin:fe3d", help=TYRE_HELP + " (default builtin:fe3d)")
     p.add_argument("--road", default=DEFAULT_ROAD, help=SPEC_HELP + f" (default {DEFAULT_ROAD})")
-    p.add_argument("--speed-kmh", type=float, default=80.0, help="travel speed, km/h (default 80)")
-    p.add_argument("--duration", type=float, default=0.5, help="simulated time, s (default 0.5)")
-    p.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
+    p.add_argument(
+        "--speed-kmh",
+        type=number("km/h", low=0, strict=False, example="80"),
+        default=80.0,
+        help="travel speed, km/h (default 80)",
+    )
+    p.add_argument(
+        "--duration",
+        type=number("s", low=0, example="0.5"),
+        default=0.5,
+        help="simulated time, s (default 0.5)",
+    )
+    p.add_argument(
+        "--dt",
+        type=number("s", low=0, example="1e-4"),
+        default=1e-4,
+        help="time step, s (default 1e-4)",
+    )
     p.add_argument(
         "--engine",
         choices=["recursive", "direct", "table"],
@@ -46,7 +76,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--history",
-        type=int,
+        type=number("steps", low=0, integer=True, example="2000"),
         default=None,
         help="convolution length of direct/table, steps (default: whole run)",
     )
@@ -58,20 +88,20 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--tread-modulus-mpa",
-        type=float,
+        type=number("MPa", low=0, example="5"),
         default=DEFAULT_TREAD_MODULUS / 1e6,
         help=f"tread rubber Young's modulus, MPa (default {DEFAULT_TREAD_MODULUS / 1e6:g})",
     )
     p.add_argument(
         "--tread-thickness-mm",
-        type=float,
+        type=number("mm", low=0, example="8"),
         default=DEFAULT_TREAD_THICKNESS * 1e3,
         help=f"tread thickness, mm (default {DEFAULT_TREAD_THICKNESS * 1e3:g}; Winkler k = E/h "
         f"= {DEFAULT_TREAD_MODULUS / DEFAULT_TREAD_THICKNESS:.3g} N/m^3)",
     )
     p.add_argument(
         "--load-n",
-        type=float,
+        type=number("N", low=0, example="2750"),
         default=None,
         help="prescribed static load, N: the suspension carries it (a loaded basis is "
         "pressed to it by moving the road plane); default the model's static load, "
@@ -105,7 +135,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--deflection-mm",
-        type=float,
+        type=number("mm", low=0, example="10"),
         default=None,
         help="press an unloaded basis onto the road by this deflection, mm",
     )
@@ -258,6 +288,15 @@ def _setup(args, phase: list[str]):
     return run
 
 
+def _too_long(args, exc: BaseException) -> str:
+    n = args.duration / args.dt
+    what = str(exc).split(" for an array")[0].replace("Unable to allocate", "needs")
+    return (
+        f"this run cannot be held in memory ({n:.3g} steps of {args.dt:g} s; {what}): use a "
+        "much shorter --duration or a coarser --dt"
+    )
+
+
 def _check_memory(run) -> None:
     """Refuse a run whose result cannot fit in the memory this machine has free."""
     from ._common import available_memory
@@ -274,17 +313,58 @@ def _check_memory(run) -> None:
         )
 
 
+#: nominal mantissas of the base-10 1/3-octave band centres 10^(k/10)
+_NOMINAL = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
+
+
+def _third_octave_table(bands: dict, per_row: int = 10) -> list[str]:
+    """Text lines of the 1/3-octave total-force levels (dB re 1 N), ``per_row`` bands a row."""
+    centres, levels = bands["centre_hz"], bands["level_db"]
+    if not centres:
+        return ["  1/3-octave force levels: none (the run is too short to resolve a band)"]
+
+    def hz(f: float) -> str:  # the nominal band label (IEC 61260 / ISO 266): 125, 1.6k
+        k = round(10 * math.log10(f))
+        nominal = _NOMINAL[k % 10] * 10.0 ** (k // 10)
+        return f"{nominal / 1e3:g}k" if nominal >= 1e3 else f"{nominal:g}"
+
+    lines = [
+        f"  1/3-octave total-force levels, dB re 1 N (mean removed; {len(centres)} bands "
+        f"resolved, {hz(centres[0])}..{hz(centres[-1])} Hz):"
+    ]
+    for i in range(0, len(centres), per_row):
+        row_f = centres[i : i + per_row]
+        row_l = levels[i : i + per_row]
+        lines.append("    Hz " + "".join(f"{hz(f):>7}" for f in row_f))
+        lines.append("    dB " + "".join("   -inf" if v is None else f"{v:7.1f}" for v in row_l))
+    return lines
+
+
 def handler(args) -> int:
     from ..contact import ContactSolveError
     from ._common import emit_json
-    from ._signals import atomic_output, exit_code, held_signals, install_handlers, run_setup
+    from ._signals import (
+        atomic_output,
+        exit_code,
+        held_signals,
+        install_handlers,
+        last_signal,
+        run_setup,
+    )
 
     if args.deflection_mm is not None and args.load_n is not None:
         raise CLIError("give --load-n or --deflection-mm, not both")
     rrd = _check_outputs(args)
     install_handlers()
     phase = ["starting"]
-    run = run_setup(lambda: _setup(args, phase), command="simulate", phase=lambda: phase[0])
+    try:
+        run = run_setup(lambda: _setup(args, phase), command="simulate", phase=lambda: phase[0])
+    except (MemoryError, ValueError) as exc:
+        # numpy refuses the output arrays of a run far beyond this machine before the
+        # memory check can size it: the same advice, one line
+        if isinstance(exc, MemoryError) or "Maximum allowed dimension" in str(exc):
+            raise CLIError(_too_long(args, exc)) from None
+        raise
 
     bar = None
     if not args.no_progress:
@@ -309,6 +389,16 @@ def handler(args) -> int:
     finally:
         if bar is not None:
             bar.close()
+    if result.interrupted and result.n_steps == 0 and failure is None:
+        # stopped before the first step: there is nothing worth a file
+        import signal
+
+        name = signal.Signals(last_signal() or signal.SIGINT).name
+        print(
+            f"contactsim simulate: interrupted ({name}) before the first step; nothing was written",
+            file=sys.stderr,
+        )
+        return exit_code()
     with held_signals() as held:
         result.params["tyre_spec"] = str(args.tyre)
         result.params["road_spec"] = str(args.road)
@@ -358,6 +448,8 @@ def handler(args) -> int:
             f"  mean contact area {summary['mean_contact_area_mm2']:.1f} mm^2, centroid x "
             f"{np.nanmean(result.centroid[:, 0]) * 1e3:+.2f} mm (mean)"
         )
+        for line in _third_octave_table(summary["third_octave"]):
+            print(line)
         print(
             f"  runtime {summary['runtime_s']:.3f} s, real-time factor "
             f"{summary['realtime_factor']:.3g} (simulated / wall time); wrote {args.out}"
@@ -366,10 +458,11 @@ def handler(args) -> int:
     if failure is not None:
         raise CLIError(f"{failure} (partial result saved to {args.out})")
     if interrupted:
+        what = "the partial result is in" if result.interrupted else "the whole result was saved to"
         print(
             f"contactsim simulate: interrupted after {summary['steps']} of {run.n_steps} "
-            f"steps; the partial result is in {args.out}",
+            f"steps; {what} {args.out} (exit {EXIT_PARTIAL})",
             file=sys.stderr,
         )
-        return exit_code()
+        return EXIT_PARTIAL
     return 0
