@@ -29,10 +29,15 @@ _LAZY = {
     "builtin_names": "contactsim._models",
 }
 
+#: subpackages loaded on first access (``contactsim.sweep(...)``: the module is callable)
+_LAZY_MODULES = ("sweep",)
+
 __all__ = sorted(_LAZY) + ["__version__"]
 
 
 def __getattr__(name: str):
+    if name in _LAZY_MODULES:
+        return importlib.import_module(f"contactsim.{name}")
     if name in _LAZY:
         return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'contactsim' has no attribute {name!r}")

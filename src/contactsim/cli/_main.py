@@ -13,6 +13,7 @@ __all__ = ["build_parser", "main"]
 #: Subcommand modules, in the order ``--help`` lists them.
 SUBCOMMANDS = [
     "simulate",
+    "sweep",
     "eigen",
     "green",
     "campbell",
