@@ -30,7 +30,7 @@ def register(subparsers) -> None:
         "--scheduler", default=None, help="address of a running Dask scheduler (tcp://HOST:8786)"
     )
     where.add_argument(
-        "--workers", type=int, default=2, help="workers of the local cluster (default 2)"
+        "--workers", type=int, default=None, help="workers of the local cluster (default 2)"
     )
     p.add_argument(
         "--threads",
@@ -99,7 +99,7 @@ def handler(args) -> int:
             spec,
             out,
             scheduler=args.scheduler,
-            workers=args.workers,
+            workers=2 if args.workers is None else args.workers,
             processes=not args.threads,
             progress=progress if bar is not None else None,
             stats=stats,

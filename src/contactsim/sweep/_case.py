@@ -1,11 +1,11 @@
 """The work of one sweep case, run on a Dask worker (or in-process).
 
-:func:`prepare_system` does the expensive part shared by every case of a (tyre, speed)
-pair: the tyre model and the eigen-solve of the rolling tyre (a
-:class:`contactsim.contact.ContactSystem`). :func:`run_case` does one case on a prepared
-system: ``prepare_run`` (road, static contact, compliances) and ``Run.execute``, and
-reduces the result to what the sweep keeps. Both return their errors as values, so a
-failed case is recorded and never stops the others.
+:func:`load_model` loads (or builds) a tyre model once per tyre; :func:`prepare_system`
+does the expensive part shared by every case of a (tyre, speed) pair: the eigen-solve of
+the rolling tyre (a :class:`contactsim.contact.ContactSystem`). :func:`run_case` does one
+case on a prepared system: ``prepare_run`` (road, static contact, compliances) and
+``Run.execute``, and reduces the result to what the sweep keeps. All return their errors
+as values, so a failed case is recorded and never stops the others.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ __all__ = [
     "PrepareFailed",
     "STATUS",
     "band_centres",
+    "load_model",
     "prepare_system",
     "run_case",
     "tyre_options",
@@ -99,15 +100,30 @@ def _error_text(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {exc}{where}"
 
 
-def prepare_system(tyre: str, speed_kmh: float, options: dict[str, Any]) -> Any:
-    """The contact system of ``tyre`` at ``speed_kmh`` km/h (the eigen-solve), or a
-    :class:`PrepareFailed` with the error. Its ``info["prepare_s"]`` is its wall time, s."""
+def load_model(tyre: str) -> Any:
+    """The tyre model of a spec (``resolve_model``: a built ring, a model file), or a
+    :class:`PrepareFailed` with the error; loaded once per tyre and shared by its speeds."""
     from .._models import resolve_model
+
+    try:
+        return resolve_model(tyre)
+    except Exception as exc:  # noqa: BLE001 - recorded per case, the sweep goes on
+        return PrepareFailed(f"loading tyre {tyre}: {_error_text(exc)}")
+
+
+def prepare_system(tyre: str, speed_kmh: float, options: dict[str, Any], model: Any = None) -> Any:
+    """The contact system of ``tyre`` at ``speed_kmh`` km/h (the eigen-solve), or a
+    :class:`PrepareFailed` with the error. ``model`` is the tyre's loaded model
+    (:func:`load_model`; loaded here when None). Its ``info["prepare_s"]`` is the wall
+    time of the eigen-solve, s."""
     from ..contact import contact_system
 
+    if model is None:
+        model = load_model(tyre)
+    if isinstance(model, PrepareFailed):
+        return model
     t0 = time.perf_counter()
     try:
-        model = resolve_model(tyre)
         system = contact_system(
             model,
             speed_kmh,

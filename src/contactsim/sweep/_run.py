@@ -1,10 +1,11 @@
 """Run a sweep on Dask: :func:`run_sweep` (also called as ``contactsim.sweep(...)``).
 
 The client (this process) holds the store and writes every case's slots as its result
-comes back; the workers compute. Per (tyre, speed) pair one task does the eigen-solve
-(:func:`._case.prepare_system`) and every case of that pair (all loads, roads and seeds)
-takes its result as an input, so Dask computes it once and moves it to the workers that
-need it. A local process cluster bound to 127.0.0.1 is started unless a scheduler address
+comes back; the workers compute. One task per tyre loads its model
+(:func:`._case.load_model`), one task per (tyre, speed) pair does the eigen-solve
+(:func:`._case.prepare_system`), and every case of that pair (all loads, roads and seeds)
+takes its result as an input, so Dask computes each once and moves it to the workers
+that need it. A local process cluster bound to 127.0.0.1 is started unless a scheduler address
 or a client is given.
 """
 
@@ -19,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ._case import STATUS, CaseOutcome, band_centres, prepare_system, run_case
+from ._case import STATUS, CaseOutcome, band_centres, load_model, prepare_system, run_case
 from ._spec import Case, SweepSpec, load_spec
 from ._store import SweepStore
 
@@ -62,28 +63,45 @@ def local_client(workers: int = 2, *, processes: bool = True) -> Iterator[Any]:
     workers : int
         Worker processes (or threads with ``processes=False``), one thread each.
     processes : bool
-        Worker processes (default) or threads of this process.
+        Worker processes (default) or threads of this process (BLAS is then limited to
+        one thread while the cluster runs, as in worker processes).
     """
     from distributed import Client, LocalCluster
 
     if not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
-    # threads talk in-process (``inproc://``), which takes no host
+    # threads talk in-process (``inproc://``), which takes no host; the HTTP servers
+    # (metrics) of scheduler and workers would listen on every interface: loopback too
     net = {"host": "127.0.0.1"} if processes else {}
     cluster = LocalCluster(
         n_workers=workers,
         threads_per_worker=1,
         processes=processes,
         dashboard_address=None,
+        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+        worker_dashboard_address="127.0.0.1:0",
         silence_logs=40,
         **net,
     )
     client = Client(cluster)
+    with contextlib.ExitStack() as stack:
+        if not processes:
+            # worker processes run BLAS on one thread (distributed sets it before they
+            # start); threads here do the same, so both give bit-identical results
+            stack.enter_context(_one_blas_thread())
+        try:
+            yield client
+        finally:
+            client.close()
+            cluster.close()
+
+
+def _one_blas_thread():
     try:
-        yield client
-    finally:
-        client.close()
-        cluster.close()
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - in the [sweep] extra
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1)
 
 
 def _client_for(client, scheduler, workers, processes):
@@ -201,6 +219,7 @@ def _submit(client, spec: SweepSpec, todo: list[Case], bands, share: bool):
     from distributed import as_completed
 
     opts, keep = dict(spec.options), spec.keep
+    models: dict[str, Any] = {}
     systems: dict[tuple[str, float], Any] = {}
     futures = []
     meta = {}
@@ -208,9 +227,11 @@ def _submit(client, spec: SweepSpec, todo: list[Case], bands, share: bool):
         system = None
         if share and case.road_spec is not None:
             key = (case.tyre, case.speed_kmh)
+            if case.tyre not in models:
+                models[case.tyre] = client.submit(load_model, case.tyre, pure=False)
             if key not in systems:
                 systems[key] = client.submit(
-                    prepare_system, case.tyre, case.speed_kmh, opts, pure=False
+                    prepare_system, case.tyre, case.speed_kmh, opts, models[case.tyre], pure=False
                 )
                 meta[systems[key].key] = None
             system = systems[key]
@@ -231,6 +252,7 @@ def _submit(client, spec: SweepSpec, todo: list[Case], bands, share: bool):
             fut.release()
             yield outcome
     finally:
-        remaining = [f for f in futures + list(systems.values()) if not f.done()]
+        remaining = [f for f in futures + list(systems.values()) + list(models.values())]
+        remaining = [f for f in remaining if not f.done()]
         if remaining:
             client.cancel(remaining)
