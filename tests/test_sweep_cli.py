@@ -18,7 +18,7 @@ pytest.importorskip("distributed")
 xr = pytest.importorskip("xarray")
 zarr = pytest.importorskip("zarr")
 
-from contactsim.sweep import TIMING_VARIABLES, run_sweep  # noqa: E402
+from contactsim.sweep import TIMING_VARIABLES  # noqa: E402
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
@@ -122,9 +122,11 @@ def test_killed_sweep_reruns_only_the_missing_cases_to_the_same_store(tmp_path):
     out = json.loads(p.stdout)
     assert out["computed"] == 12 - n_before and out["done"] == 12
 
-    # an uninterrupted run, as the CLI does it: threads of one process
-    b = run_sweep(tmp_path / "s.toml", tmp_path / "whole.zarr", workers=1, processes=False)
+    # an uninterrupted run of the same command
+    p = _run("s.toml", "--out", "whole.zarr", *args[3:], cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
     a = xr.open_zarr(store, consolidated=False).load()
+    b = xr.open_zarr(tmp_path / "whole.zarr", consolidated=False).load()
     assert a.attrs == b.attrs and set(a.data_vars) == set(b.data_vars)
     for name in a.data_vars:
         if name in TIMING_VARIABLES:

@@ -101,6 +101,9 @@ def _one_blas_thread():
         from threadpoolctl import threadpool_limits
     except ImportError:  # pragma: no cover - in the [sweep] extra
         return contextlib.nullcontext()
+    # SciPy bundles its own OpenBLAS: load it first, or the limit misses it
+    import scipy.linalg  # noqa: F401
+
     return threadpool_limits(limits=1)
 
 
