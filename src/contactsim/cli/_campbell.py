@@ -20,21 +20,43 @@ def register(sub) -> None:
     p.add_argument("--n", type=int, default=30, help="frequencies per speed (default 30)")
     p.add_argument("--plot", default=None, help="write a PNG Campbell diagram here")
     add_damping_args(p)
+    p.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="solve even when the eigen cache holds the poles, and store nothing",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    import sys
+    import time
+
     from ..rolling import campbell
 
+    def phase(text: str) -> None:
+        if not args.json:
+            print(f"contactsim campbell: {text}", file=sys.stderr, flush=True)
+
+    speeds = parse_range(args.speeds)
+    phase(f"loading tyre {args.basis} ...")
     model = load_model(args.basis)
+    state = "off" if args.no_cache else "on"
+    phase(f"poles at {speeds.size} speeds ({model.n_modes} modes, eigen cache {state}) ...")
+    t0 = time.perf_counter()
     data = campbell(
         model,
-        parse_range(args.speeds),
+        speeds,
         n_freq=args.n,
         rolling_radius=args.rolling_radius,
         progress=not args.json,
+        cache=not args.no_cache,
         **tyre_kwargs(args),
+    )
+    phase(
+        f"  {speeds.size} speeds in {time.perf_counter() - t0:.2f} s "
+        f"({data['cache_hits']} read from the eigen cache)"
     )
     if args.plot:
         from ..viz import plot_campbell

@@ -24,19 +24,43 @@ def register(sub) -> None:
     )
     p.add_argument("--n", type=int, default=20, help="how many frequencies to print (default 20)")
     add_damping_args(p)
+    p.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="solve even when the eigen cache holds the poles, and store nothing",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    import sys
+    import time
+
     import numpy as np
 
     from ..rolling import RollingTyre
 
+    def phase(text: str) -> None:
+        if not args.json:
+            print(f"contactsim eigen: {text}", file=sys.stderr, flush=True)
+
+    phase(f"loading tyre {args.basis} ...")
     model = load_model(args.basis)
     rows = []
     for v in args.speed_kmh:
-        t = RollingTyre.from_speed(model, v, args.rolling_radius, **tyre_kwargs(args))
+        phase(f"eigen-solve at {v:g} km/h ({model.n_modes} modes) ...")
+        t0 = time.perf_counter()
+        t = RollingTyre.from_speed(
+            model,
+            v,
+            args.rolling_radius,
+            eigenvectors=False,
+            cache=not args.no_cache,
+            **tyre_kwargs(args),
+        )
+        how = "read from the eigen cache" if t.eigen_source == "cache" else "computed"
+        phase(f"  poles {how} in {time.perf_counter() - t0:.2f} s")
         s = t.poles
         osc = s[s.imag > 0]
         order = osc.imag.argsort()[: args.n]
@@ -47,7 +71,9 @@ def run(args) -> int:
                 "frequencies_hz": (osc.imag[order] / (2 * np.pi)).tolist(),
                 "damping_ratio": (-osc.real[order] / abs(osc[order])).tolist(),
                 "max_re_pole": float(s.real.max()),
-                "offdiag_WAV": t.diagnostics["offdiag_WAV"],
+                # poles only (no eigenvectors): W^T A V is not formed
+                "offdiag_WAV": t.diagnostics.get("offdiag_WAV"),
+                "eigen_source": t.eigen_source,
             }
         )
     out = {

@@ -115,6 +115,13 @@ def register(subparsers) -> None:
     p.add_argument("--plot", default=None, help="also write a quick figure (png/pdf)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    # eigen cache (issue 12): poles and contact factors stored per tyre, speed and damping
+    p.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="solve the eigenproblem even when the eigen cache holds it, and store nothing "
+        "(cache: $CONTACTSIM_CACHE_DIR/eigen or ~/.cache/contactsim/eigen)",
+    )
     add_damping_args(p)
     p.set_defaults(func=handler)
 
@@ -159,10 +166,22 @@ def _setup(args, phase: list[str]):
     step(f"eigen-solve of the rolling tyre at {args.speed_kmh:g} km/h ({n_modes} modes)")
     try:
         system = contact_system(
-            tyre, args.speed_kmh, steady_convective=args.steady_convective, **kw
+            tyre,
+            args.speed_kmh,
+            steady_convective=args.steady_convective,
+            cache=not args.no_cache,
+            **kw,
         )
     except RuntimeError as exc:  # e.g. rolling.UnstablePoleError at a high speed
         raise CLIError(str(exc)) from exc
+    eig = system.info.get("eigen")
+    if eig and not args.no_progress:
+        how = "read from the eigen cache" if eig["source"] == "cache" else "computed"
+        print(
+            f"contactsim simulate: eigen-solve {how} in {eig['seconds']:.2f} s",
+            file=sys.stderr,
+            flush=True,
+        )
     system.name = system.name or str(args.tyre)
     press = {}
     if system.grid.is_loaded:

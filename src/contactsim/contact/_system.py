@@ -92,6 +92,7 @@ def contact_system(
     speed_kmh: float | None = None,
     *,
     steady_convective: bool = False,
+    cache: bool = True,
     **tyre_kw,
 ) -> ContactSystem:
     """The :class:`ContactSystem` of ``tyre`` at ``speed_kmh`` (km/h).
@@ -103,6 +104,11 @@ def contact_system(
     ``steady_convective=True`` adds the steady convective response of the static
     deformation (beyond the paper, :mod:`contactsim.contact._convective`); it needs the
     ModalBasis (a basis or a spec that resolves to one).
+
+    For a model or basis the poles and contact factors come from the on-disk eigen cache
+    when it holds them (``cache=False`` to always solve and store nothing;
+    :func:`contactsim.rolling.contact_factors`); ``system.info["eigen"]`` says which
+    (``source`` "cache" or "computed", ``seconds``).
     """
     if steady_convective:
         return _convective_system(tyre, speed_kmh, **tyre_kw)
@@ -162,7 +168,18 @@ def contact_system(
             raise ValueError("speed_kmh (km/h) is required to roll a model or basis")
         if not (math.isfinite(speed_kmh) and speed_kmh >= 0):
             raise ValueError(f"speed_kmh must be finite and >= 0, got {speed_kmh}")
-        return contact_system(rolling.RollingTyre.from_speed(tyre, speed_kmh, **tyre_kw))
+        cf = rolling.contact_factors(tyre, speed_kmh, cache=cache, **tyre_kw)
+        return ContactSystem(
+            poles=cf.poles,
+            L=cf.L,
+            R=cf.R,
+            grid=ContactGrid.from_model(tyre),
+            speed=cf.speed,
+            spin=cf.spin,
+            name=str(getattr(tyre, "name", "")),
+            provenance=str(getattr(tyre, "provenance", "")),
+            info={"eigen": {"source": cf.source, "seconds": cf.seconds}},
+        )
     raise TypeError(
         f"cannot simulate a {type(tyre).__name__}: pass a RollingTyre, RollingModel, "
         "ModalBasis, ContactSystem or a tyre spec such as 'builtin:ring'"

@@ -9,25 +9,33 @@ closed-form Green's functions, receptance and Campbell data.
 import importlib
 import warnings
 
+from ._cached import ContactFactors, contact_factors, rolling_poles
 from ._campbell import campbell
+from ._factor_cache import cache_dir as eigen_cache_dir
 from ._green import GreenFunction, green_via_ifft
 from ._model import RollingModel
 from ._operators import circumferential_derivatives, cross_ey, rolling_operators
-from ._state_space import StateSpaceEigen, solve_state_space
-from ._tyre import RollingTyre, UnstablePoleError, damping_matrix, state_matrices
+from ._state_space import EIG_METHODS, StateSpaceEigen, solve_state_space
+from ._tyre import RollingTyre, UnstablePoleError, check_stability, damping_matrix, state_matrices
 
 __all__ = [
+    "EIG_METHODS",
+    "ContactFactors",
     "GreenFunction",
     "RollingModel",
     "RollingTyre",
     "StateSpaceEigen",
     "UnstablePoleError",
     "campbell",
+    "check_stability",
     "circumferential_derivatives",
+    "contact_factors",
     "cross_ey",
     "damping_matrix",
+    "eigen_cache_dir",
     "green_via_ifft",
     "rolling_operators",
+    "rolling_poles",
     "solve_state_space",
     "state_matrices",
 ]

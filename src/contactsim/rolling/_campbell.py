@@ -20,6 +20,8 @@ def campbell(
     rolling_radius: float | None = None,
     progress: bool = False,
     skip_unstable: bool = False,
+    method: str = "eigvals",
+    cache: bool = True,
     **tyre_kwargs,
 ) -> dict:
     """Eulerian eigenfrequencies over a speed range.
@@ -38,14 +40,26 @@ def campbell(
     skip_unstable : bool
         Leave out speeds whose tyre raises ``UnstablePoleError`` (listed in
         ``skipped_kmh`` and ``notes``) instead of raising.
+    method : {"eigvals", "tyre"}
+        ``"eigvals"`` (default): the poles alone (``scipy.linalg.eigvals``, no
+        eigenvectors; ``RollingTyre(eigenvectors=False)``), through the eigen cache;
+        ``"tyre"``: the full eigensolution per speed (eigenvectors too, not cached).
+        Both give the same poles to rounding.
+    cache : bool
+        Read and write the on-disk eigen cache (method ``"eigvals"``).
+    **tyre_kwargs
+        alpha (1/s), beta (s), zeta, damping_form, ... as for :class:`RollingTyre`.
 
     Returns
     -------
     dict
         ``speeds_kmh`` (ns,), ``spin`` (ns,) rad/s, ``frequencies_hz`` (ns, n_freq) ascending
         at each speed (NaN-padded), ``max_re_pole`` (ns,) 1/s, of the speeds kept;
-        ``skipped_kmh`` (list of float) and ``notes`` (list of str, one per skipped speed).
+        ``skipped_kmh`` (list of float) and ``notes`` (list of str, one per skipped speed),
+        ``cache_hits`` (int, method ``"eigvals"``).
     """
+    if method not in ("eigvals", "tyre"):
+        raise ValueError(f"method must be 'eigvals' or 'tyre', got {method!r}")
     if isinstance(model, ModalBasis):
         model = RollingModel.from_basis(model)
     v = np.atleast_1d(np.asarray(speeds_kmh, dtype=float))
@@ -55,9 +69,19 @@ def campbell(
         from tqdm import tqdm
 
         it = tqdm(v, desc="campbell", unit="speed")
+    hits = 0
     for kmh in it:
         try:
-            t = RollingTyre.from_speed(model, kmh, rolling_radius, **tyre_kwargs)
+            t = RollingTyre.from_speed(
+                model,
+                kmh,
+                rolling_radius,
+                eigenvectors=method == "tyre",
+                cache=cache,
+                **tyre_kwargs,
+            )
+            poles, spin = t.poles, t.spin
+            hits += t.eigen_source == "cache"
         except UnstablePoleError as exc:
             if not skip_unstable:
                 raise
@@ -65,10 +89,10 @@ def campbell(
             notes.append(f"{kmh:g} km/h skipped: {exc}")
             continue
         kept.append(float(kmh))
-        f = t.eigenfrequencies()
+        f = np.sort(np.abs(poles.imag[poles.imag > 0]) / (2 * np.pi))
         rows.append(f if n_freq is None else f[:n_freq])
-        spins.append(t.spin)
-        maxre.append(float(np.max(t.poles.real)))
+        spins.append(spin)
+        maxre.append(float(np.max(poles.real)))
     width = max((len(r) for r in rows), default=n_freq or 0)
     F = np.full((len(rows), width), np.nan)
     for k, r in enumerate(rows):
@@ -80,4 +104,5 @@ def campbell(
         "max_re_pole": np.array(maxre),
         "skipped_kmh": skipped,
         "notes": notes,
+        "cache_hits": hits,
     }

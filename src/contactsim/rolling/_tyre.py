@@ -23,9 +23,15 @@ from numpy.typing import ArrayLike
 from .._config import DEFAULT_ALPHA, DEFAULT_BETA, KMH
 from ..basis import ModalBasis
 from ._model import RollingModel
-from ._state_space import solve_state_space
+from ._state_space import StateSpaceEigen, solve_state_space, state_space_poles
 
-__all__ = ["RollingTyre", "UnstablePoleError", "damping_matrix", "state_matrices"]
+__all__ = [
+    "RollingTyre",
+    "UnstablePoleError",
+    "check_stability",
+    "damping_matrix",
+    "state_matrices",
+]
 
 
 class UnstablePoleError(RuntimeError):
@@ -49,6 +55,52 @@ def damping_matrix(
     if alpha < 0 or beta < 0:
         raise ValueError(f"Rayleigh coefficients must be >= 0, got alpha={alpha}, beta={beta}")
     return alpha * np.eye(omega.size) + beta * np.diag(omega**2)
+
+
+def check_stability(
+    poles: np.ndarray,
+    spin: float,
+    speed_kmh: float,
+    unstable_tol: float = 1e-10,
+    allow_unstable: bool = False,
+) -> int:
+    """Number of unstable poles (Re s > ``unstable_tol`` |s|); raise if any and not allowed.
+
+    Parameters
+    ----------
+    poles : (m,) complex ndarray
+        Poles, 1/s.
+    spin : float
+        rad/s (for the message).
+    speed_kmh : float
+        km/h (for the message).
+    unstable_tol : float
+        Relative tolerance on Re s.
+    allow_unstable : bool
+        Return the count instead of raising.
+
+    Returns
+    -------
+    int
+        How many poles are unstable.
+
+    Raises
+    ------
+    UnstablePoleError
+        If a pole is unstable and ``allow_unstable`` is False.
+    """
+    unstable = poles.real > unstable_tol * np.abs(poles)
+    if np.any(unstable) and not allow_unstable:
+        s = poles[unstable]
+        k = int(np.argmax(s.real))
+        raise UnstablePoleError(
+            f"unstable pole at spin {spin:.4g} rad/s ({speed_kmh:.4g} km/h): "
+            f"s = {s[k].real:.4g} {s[k].imag:+.4g}i 1/s ({abs(s[k].imag) / 2 / np.pi:.4g} "
+            f"Hz), {int(unstable.sum())} unstable pole(s) in all. Use skew_symmetrize=True, "
+            "more damping, a lower speed, or allow_unstable=True to inspect them",
+            s,
+        )
+    return int(np.sum(unstable))
 
 
 def state_matrices(
@@ -88,6 +140,22 @@ class RollingTyre:
     cluster_tol : float
         Relative distance below which poles are treated as one cluster when
         biorthonormalising the left and right eigenvectors.
+    eig_method : {"right", "left"}
+        Route to the left eigenvector rows (:func:`contactsim.rolling.solve_state_space`):
+        ``V^-1`` by one LU of the right eigenvectors (default), or LAPACK's left
+        eigenvectors.
+    eigenvectors : bool
+        False: the poles alone (``scipy.linalg.eigvals``, a third of the work), for
+        eigenfrequencies and Campbell data; factors, Green's functions and receptances
+        then raise ``ValueError``.
+    cache : bool
+        With ``eigenvectors=False``, read and write the poles in the on-disk eigen cache
+        (the contact factors are cached by :func:`contactsim.rolling.contact_factors`).
+
+    Attributes
+    ----------
+    eigen_source : {"cache", "computed"}
+        Where the poles came from.
     """
 
     def __init__(
@@ -102,6 +170,9 @@ class RollingTyre:
         allow_unstable: bool = False,
         unstable_tol: float = 1e-10,
         cluster_tol: float = 1e-6,
+        eig_method: str = "right",
+        eigenvectors: bool = True,
+        cache: bool = True,
     ) -> None:
         if isinstance(model, ModalBasis):
             model = RollingModel.from_basis(model)
@@ -116,20 +187,23 @@ class RollingTyre:
         self.damping_form = damping_form
         self.D_mod = damping_matrix(model.omega, self.alpha, self.beta, zeta)
         self.D_tilde, self.K_tilde = state_matrices(model, spin, self.D_mod, damping_form)
-        self._eig = solve_state_space(self.D_tilde, self.K_tilde, cluster_tol)
-        unstable = self._eig.poles.real > unstable_tol * np.abs(self._eig.poles)
-        if np.any(unstable) and not allow_unstable:
-            s = self._eig.poles[unstable]
-            k = int(np.argmax(s.real))
-            raise UnstablePoleError(
-                f"unstable pole at spin {spin:.4g} rad/s ({self.speed / KMH:.4g} km/h): "
-                f"s = {s[k].real:.4g} {s[k].imag:+.4g}i 1/s ({abs(s[k].imag) / 2 / np.pi:.4g} "
-                f"Hz), {int(unstable.sum())} unstable pole(s) in all. Use skew_symmetrize=True, "
-                "more damping, a lower speed, or allow_unstable=True to inspect them",
-                s,
+        self.eigen_source = "computed"
+        if eigenvectors:
+            self._eig = solve_state_space(self.D_tilde, self.K_tilde, cluster_tol, eig_method)
+        else:
+            poles, self.eigen_source = state_space_poles(self.D_tilde, self.K_tilde, cache)
+            self._eig = StateSpaceEigen(
+                poles=poles,
+                V_top=None,
+                U_bot=None,
+                scale=None,
+                diagnostics={"max_re_pole": float(np.max(poles.real)), "method": "eigvals"},
             )
+        n_unstable = check_stability(
+            self._eig.poles, spin, self.speed_kmh, unstable_tol, allow_unstable
+        )
         self.diagnostics = dict(self._eig.diagnostics)
-        self.diagnostics["n_unstable"] = int(np.sum(unstable))
+        self.diagnostics["n_unstable"] = n_unstable
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -197,7 +271,17 @@ class RollingTyre:
         pe = self.model.dof_rows(excitation)
         return self._factors(pr, pe)
 
+    @property
+    def has_eigenvectors(self) -> bool:
+        """False when the tyre was built with ``eigenvectors=False`` (poles only)."""
+        return self._eig.V_top is not None
+
     def _factors(self, pr: np.ndarray, pe: np.ndarray):
+        if not self.has_eigenvectors:
+            raise ValueError(
+                "this RollingTyre holds the poles only (eigenvectors=False): build it with "
+                "eigenvectors=True for factors, Green's functions and receptances"
+            )
         return self._eig.factors(pr, pe)
 
     def contact_factors(self, direction: str = "z") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
