@@ -209,7 +209,7 @@ def test_solve_state_space_is_what_rolling_tyre_uses(model):
     from contactsim.rolling import solve_state_space
 
     tyre = RollingTyre(model, spin=120.0)
-    e = solve_state_space(tyre.D_tilde, tyre.K_tilde)
+    e = solve_state_space(tyre.D_tilde, tyre.K_tilde, method="right")
     np.testing.assert_array_equal(e.poles, tyre.poles)
     pr = model.dof_rows(DOFS)
     L, R = e.factors(pr, pr)

@@ -73,19 +73,19 @@ EIG_METHODS = ("right", "left")
 
 
 def solve_state_space(
-    Dt: np.ndarray, Kt: np.ndarray, cluster_tol: float = 1e-6, method: str = "right"
+    Dt: np.ndarray, Kt: np.ndarray, cluster_tol: float = 1e-6, method: str = "left"
 ) -> StateSpaceEigen:
     """Eigensolution of ``eta'' + Dt eta' + Kt eta = q`` in state space (Eqs. 16-21).
 
     Right eigenvectors V of the companion matrix ``C = [[0, I], [-Kt, -Dt]]``; the rows of
     the left eigenvectors that the factors need come from one of two routes:
 
-    ``"right"`` (default)
+    ``"right"`` (what :class:`RollingTyre` uses)
         ``U^H = V^-1``: one LU factorisation of V and a solve for the N columns of the
         bottom block, ``(U^H)_bottom = V^-1 [0; I]``. Biorthonormal by construction
         (``W^T A V = I``, also within clusters of close poles); about half the work of
         the left route (LAPACK computes no left eigenvectors).
-    ``"left"``
+    ``"left"`` (default here, so that existing callers get the same bits)
         Left and right eigenvectors from LAPACK, biorthonormalised within clusters of
         close poles (so that ``W^T A V`` is diagonal there).
 
