@@ -258,3 +258,73 @@ def test_cli_eigen_uses_the_cache_and_no_cache_bypasses_it(tmp_path):
     p = _cli("campbell", str(basis), "--speeds", "30,40", "--n", "4", env=env)
     assert p.returncode == 0, p.stderr
     assert "2 speeds in" in p.stderr and "(1 read from the eigen cache)" in p.stderr
+
+
+def test_cli_simulate_says_where_the_eigen_solve_came_from(tmp_path):
+    env = dict(os.environ, PYTHONPATH=SRC + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env["CONTACTSIM_CACHE_DIR"] = str(tmp_path / "c")
+    args = ["simulate", "--tyre", "builtin:ring-loaded", "--road", "flat", "--speed-kmh", "60"]
+    args += ["--duration", "0.002", "--no-rrd", "--out", str(tmp_path / "r.h5")]
+    seen = []
+    for extra in (["--no-cache"], [], []):
+        p = _cli(*args, *extra, env=env)
+        assert p.returncode == 0, p.stderr
+        seen.append("read from the eigen cache" in p.stderr)
+        assert "eigen-solve computed" in p.stderr or seen[-1]
+        assert "loop alone" in p.stdout and "end to end" in p.stdout
+    assert seen == [False, False, True]
+    p = _cli(*args, "--json", "--no-progress", env=env)
+    s = json.loads(p.stdout)
+    assert s["realtime_factor_loop"] > s["realtime_factor_total"] > 0
+    assert s["realtime_factor_loop"] >= s["realtime_factor"] and p.stderr == ""
+
+
+def test_summary_realtime_factors():
+    from contactsim.results import SimulationResult
+
+    nt, nc = 11, 2
+    r = SimulationResult.from_arrays(
+        t=np.arange(nt) * 1e-3,
+        node_force=np.ones((nt, nc)),
+        node_disp=np.zeros((nt, nc)),
+        residual=np.zeros(nt),
+        iterations=np.zeros(nt, np.int64),
+        node_xy=np.zeros((nc, 2)),
+        node_z=np.zeros(nc),
+        node_area=np.ones(nc),
+        node_ids=np.arange(nc),
+        f0=np.zeros(nc),
+        static_disp=np.zeros(nc),
+        params={"runtime_s": 0.02, "loop_s": 0.005, "total_s": 0.1, "dt": 1e-3},
+    )
+    s = r.summary()
+    assert s["realtime_factor_loop"] == pytest.approx(0.01 / 0.005)
+    assert s["realtime_factor_total"] == pytest.approx(0.01 / 0.1)
+    assert s["realtime_factor"] == pytest.approx(0.01 / 0.02)
+    del r.params["loop_s"], r.params["total_s"]
+    s = r.summary()
+    assert np.isnan(s["realtime_factor_loop"])
+    assert s["realtime_factor_total"] == s["realtime_factor"], "end to end: runtime_s"
+
+
+def test_eigen_blas_threads_limits_and_restores(monkeypatch):
+    """The OpenBLAS route (threadpoolctl hidden): one thread inside, the old count after."""
+    from contactsim.rolling import _blas
+
+    monkeypatch.setitem(sys.modules, "threadpoolctl", None)
+    pairs = _blas._openblas_handles()
+    if not pairs:
+        pytest.skip("no OpenBLAS with *_set_num_threads loaded in this process")
+    before = [get() for get, _ in pairs]
+    try:
+        for _, put in pairs:
+            put(2)
+        with _blas.eigen_blas_threads(1) as k:
+            assert k == len(pairs) and [get() for get, _ in pairs] == [1] * len(pairs)
+        assert [get() for get, _ in pairs] == [2] * len(pairs)
+        monkeypatch.setenv("CONTACTSIM_EIGEN_THREADS", "0")
+        with _blas.eigen_blas_threads() as k:
+            assert k == 0 and [get() for get, _ in pairs] == [2] * len(pairs)
+    finally:
+        for (_, put), n in zip(pairs, before, strict=True):
+            put(n)

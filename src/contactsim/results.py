@@ -319,11 +319,13 @@ class SimulationResult:
 
     def summary(self) -> dict[str, float]:
         """Mean, peak and RMS total force (N), mean contact area (mm^2), runtime (s),
-        real-time factor (simulated time / runtime) and the number of steps."""
+        real-time factor (simulated time / runtime) and the number of steps; the real-time
+        factors of the loop alone (``realtime_factor_loop``) and end to end
+        (``realtime_factor_total``)."""
         F = self.total_force
         runtime = float(self.params.get("runtime_s", float("nan")))
         sim_time = float(self.t[-1] - self.t[0]) if self.t.size else 0.0
-        return {
+        out = {
             "mean_force_N": float(np.mean(F)),
             "peak_force_N": float(np.max(F)),
             "rms_force_N": float(np.sqrt(np.mean(F * F))),
@@ -333,6 +335,14 @@ class SimulationResult:
             "steps": int(self.n_steps),
             "interrupted": self.interrupted,
         }
+        # real-time factors (issue 12): of the time loop alone (params "loop_s", s) and end
+        # to end (params "total_s", the whole process as the CLI measured it; else
+        # runtime_s); NaN when the time is not known
+        loop_s = float(self.params.get("loop_s", float("nan")))
+        total_s = float(self.params.get("total_s", runtime))
+        out["realtime_factor_loop"] = sim_time / loop_s if loop_s > 0 else float("nan")
+        out["realtime_factor_total"] = sim_time / total_s if total_s > 0 else float("nan")
+        return out
 
     def third_octave_spectrum(
         self,

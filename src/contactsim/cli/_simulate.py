@@ -4,6 +4,7 @@ and figure) and print a summary. Speeds in km/h, deflections in mm; SI inside.""
 from __future__ import annotations
 
 import sys
+import time
 
 import numpy as np
 
@@ -216,6 +217,19 @@ def _setup(args, phase: list[str]):
     return run
 
 
+def _process_age(t_handler: float) -> float:
+    """Seconds since this process started (Linux ``/proc``), else since ``t_handler``."""
+    import os
+
+    try:
+        with open("/proc/self/stat") as f:
+            start = int(f.read().rsplit(")", 1)[1].split()[19]) / os.sysconf("SC_CLK_TCK")
+        with open("/proc/uptime") as f:
+            return float(f.read().split()[0]) - start
+    except (OSError, ValueError, IndexError):
+        return time.perf_counter() - t_handler
+
+
 def _check_memory(run) -> None:
     """Refuse a run whose result cannot fit in the memory this machine has free."""
     from ._common import available_memory
@@ -237,6 +251,7 @@ def handler(args) -> int:
     from ._common import emit_json
     from ._signals import atomic_output, exit_code, held_signals, install_handlers, run_setup
 
+    t_handler = time.perf_counter()
     if args.deflection_mm is not None and args.load_n is not None:
         raise CLIError("give --load-n or --deflection-mm, not both")
     rrd = _check_outputs(args)
@@ -259,6 +274,7 @@ def handler(args) -> int:
     def progress(done, total):
         bar.update(done - bar.n)
 
+    t_loop = time.perf_counter()
     try:
         result = run.execute(progress=progress if bar else None)
         failure = None
@@ -267,6 +283,7 @@ def handler(args) -> int:
     finally:
         if bar is not None:
             bar.close()
+    result.params["loop_s"] = time.perf_counter() - t_loop  # realtime_factor_loop
     with held_signals() as held:
         result.params["tyre_spec"] = str(args.tyre)
         result.params["road_spec"] = str(args.road)
@@ -297,6 +314,7 @@ def handler(args) -> int:
         except (ImportError, RuntimeError) as exc:
             raise CLIError(f"--spawn: {exc} (the result was saved to {args.out})") from exc
     interrupted = result.interrupted or bool(held)
+    result.params["total_s"] = _process_age(t_handler)  # realtime_factor_total
     summary = result.summary()
     summary["out"] = str(args.out)
     summary["rrd"] = rrd
@@ -318,7 +336,9 @@ def handler(args) -> int:
         )
         print(
             f"  runtime {summary['runtime_s']:.3f} s, real-time factor "
-            f"{summary['realtime_factor']:.3g} (simulated / wall time); wrote {args.out}"
+            f"{summary['realtime_factor']:.3g} (simulated / wall time; loop alone "
+            f"{summary['realtime_factor_loop']:.3g}, end to end "
+            f"{summary['realtime_factor_total']:.3g}); wrote {args.out}"
             + (f" and {rrd} (open: contactsim view {rrd})" if rrd else "")
         )
     if failure is not None:

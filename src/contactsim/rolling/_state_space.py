@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
+from ._blas import eigen_blas_threads
+
 __all__ = ["EIG_METHODS", "StateSpaceEigen", "solve_state_space", "state_space_poles"]
 
 
@@ -90,7 +92,8 @@ def solve_state_space(
         close poles (so that ``W^T A V`` is diagonal there).
 
     Conjugate pairs are reduced to the pole with Im s > 0; real poles are kept at
-    weight 1/2.
+    weight 1/2. LAPACK runs on ``$CONTACTSIM_EIGEN_THREADS`` BLAS threads (default 1:
+    :mod:`contactsim.rolling._blas`).
 
     Parameters
     ----------
@@ -126,17 +129,18 @@ def solve_state_space(
         raise ValueError(f"method must be one of {EIG_METHODS}, got {method!r}")
     N = Dt.shape[0]
     C = _companion(Dt, Kt)
-    if method == "left":
-        s, U, V = sla.eig(C, left=True, right=True, overwrite_a=True, check_finite=False)
-    else:
-        s, V = sla.eig(C, left=False, right=True, overwrite_a=True, check_finite=False)
-    clusters = _clusters(s, cluster_tol)
-    keep, weight, n_real = _kept_poles(s, N)
-    if method == "left":
-        Uh_bot, a_keep, offdiag, min_a = _left_route(s, U, V, clusters, keep, N)
-    else:
-        Uh_bot, offdiag, min_a = _right_route(s, V, Dt, keep, N)
-        a_keep = np.ones(keep.size)
+    with eigen_blas_threads():
+        if method == "left":
+            s, U, V = sla.eig(C, left=True, right=True, overwrite_a=True, check_finite=False)
+        else:
+            s, V = sla.eig(C, left=False, right=True, overwrite_a=True, check_finite=False)
+        clusters = _clusters(s, cluster_tol)
+        keep, weight, n_real = _kept_poles(s, N)
+        if method == "left":
+            Uh_bot, a_keep, offdiag, min_a = _left_route(s, U, V, clusters, keep, N)
+        else:
+            Uh_bot, offdiag, min_a = _right_route(s, V, Dt, keep, N)
+            a_keep = np.ones(keep.size)
     diagnostics = {
         "offdiag_WAV": offdiag,
         "n_clusters": len(clusters),
@@ -203,7 +207,8 @@ def state_space_poles(
             poles = hit[0]["poles"]
             if poles.ndim == 1 and np.iscomplexobj(poles) and np.all(np.isfinite(poles)):
                 return poles, "cache"
-    s = sla.eigvals(_companion(Dt, Kt), overwrite_a=True, check_finite=False)
+    with eigen_blas_threads():
+        s = sla.eigvals(_companion(Dt, Kt), overwrite_a=True, check_finite=False)
     keep, _, _ = _kept_poles(s, Dt.shape[0])
     poles = s[keep]
     if key is not None:
