@@ -48,7 +48,8 @@ def rows_of(payload, part: str | None = None) -> list[dict]:
     every object value becomes one row of its scalars tagged ``part=key`` (its own
     nested lists of objects recursively, tagged ``part=key.sub``). The object's own
     scalars make one more row, so green_functions' ``submatrix``/``eigen``,
-    contact_loop's ``grid``/``target_600x600`` and build_tyre's ``ratios`` all show.
+    contact_loop's ``grid``/``target_600x600``, build_tyre's ``ratios`` and main_job's
+    ``cold``/``warm`` phase rows (with its ``step_over_blas_ratio``) all show.
     """
     tag = {"part": part} if part else {}
     if isinstance(payload, list):

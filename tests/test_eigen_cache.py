@@ -328,3 +328,22 @@ def test_eigen_blas_threads_limits_and_restores(monkeypatch):
     finally:
         for (_, put), n in zip(pairs, before, strict=True):
             put(n)
+
+
+def test_main_job_benchmark_rows_show_in_run_all():
+    """benchmarks/main_job.py's JSON shape: one row per run plus its scalars (step/BLAS)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "run_all", Path(__file__).resolve().parents[1] / "benchmarks" / "run_all.py"
+    )
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    payload = {
+        "benchmark": "main_job",
+        "step_over_blas_ratio": 1.4,
+        "rows": [{"run": "cold", "n_modes": 600, "eigen-solve_wall_s": 2.0}],
+    }
+    rows = m.rows_of(payload)
+    assert rows[0]["run"] == "cold" and rows[1]["step_over_blas_ratio"] == 1.4
+    assert any(p.stem == "main_job" for p in m.discover())
