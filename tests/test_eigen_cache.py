@@ -347,3 +347,21 @@ def test_main_job_benchmark_rows_show_in_run_all():
     rows = m.rows_of(payload)
     assert rows[0]["run"] == "cold" and rows[1]["step_over_blas_ratio"] == 1.4
     assert any(p.stem == "main_job" for p in m.discover())
+
+
+def test_contact_system_from_the_cache_keeps_the_rim_coupling(model):
+    """The cached route gives the moving axle the same RimCoupling as a RollingTyre."""
+    from contactsim.contact import contact_system
+
+    if getattr(model, "rim_participation", None) is None:
+        pytest.skip("the fixture model carries no rim participation")
+    a = contact_system(model, 80.0)
+    b = contact_system(model, 80.0)
+    ref = contact_system(RollingTyre.from_speed(model, 80.0))
+    assert (a.info["eigen"]["source"], b.info["eigen"]["source"]) == ("computed", "cache")
+    assert ref.rim is not None and b.rim is not None
+    for f in ("D_tilde", "K_tilde", "phi_c", "participation"):
+        np.testing.assert_array_equal(getattr(b.rim, f), getattr(ref.rim, f), err_msg=f)
+    assert b.rim.tyre_mass == ref.rim.tyre_mass
+    np.testing.assert_array_equal(b.L, ref.L)
+    np.testing.assert_array_equal(b.R, ref.R)

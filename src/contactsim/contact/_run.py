@@ -12,7 +12,9 @@ the kernels without copying any of it.
 from __future__ import annotations
 
 import math
+import numbers
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
@@ -22,9 +24,11 @@ import numpy as np
 from .._config import DEFAULT_TREAD_MODULUS, DEFAULT_TREAD_THICKNESS, KMH
 from ..results import RunParams, SimulationResult
 from . import _kernels as K
-from ._foh import foh_coefficients, impulse_table
+from ._axle import AXLES, Suspension, suspended_factors
+from ._foh import foh_coefficients, impulse_table, lag_weights
 from ._grid import ContactGrid, check_road_covers, default_xi0, road_heights
 from ._kernel_args import (
+    Axle,
     DirectState,
     Gap,
     LCPArgs,
@@ -32,10 +36,13 @@ from ._kernel_args import (
     Outputs,
     RecursiveState,
     TableState,
+    fixed_axle,
     new_counters,
 )
 from ._lcp import lcp_method_code
-from ._static import static_compliance, static_contact
+from ._stability import check_time_step, history_report
+from ._start import STARTS, PreHistory, road_rates, rolling_start
+from ._static import _road_for_load, _static_solve, static_compliance, static_contact
 from ._system import ContactSystem, contact_system
 from ._tread import tread_compliance
 
@@ -131,8 +138,17 @@ class Run:
         Warm start and cache of the LCP solver (updated by :meth:`execute`).
     outputs : Outputs
         Preallocated output rows (row 0 holds the static start).
+    axle : Axle
+        The moving axle's outputs and rows (inactive for ``axle="fixed"``).
     setup_s : float
         Wall time of the set-up, s (part of the result's ``runtime_s``).
+    prehistory : PreHistory or None
+        Displacement of the force ramp before t = 0 (rolling start) for the convolution
+        engines, added to the predictor through the road heights and to the outputs.
+    stability : StabilityReport or None
+        The time-step check (:mod:`._stability`).
+    notes : list of str
+        Warnings of the set-up (e.g. a short ``history``), for a CLI to print.
     """
 
     params: RunParams
@@ -149,7 +165,11 @@ class Run:
     lcp: LCPArgs
     lcp_state: LCPState
     outputs: Outputs
+    axle: Axle = field(default_factory=fixed_axle)
     setup_s: float = 0.0
+    prehistory: PreHistory | None = None
+    stability: Any = None
+    notes: list = field(default_factory=list)
     _executed: bool = field(default=False, repr=False)
 
     @property
@@ -176,15 +196,15 @@ class Run:
 
     @property
     def kernel_args(self) -> tuple:
-        """``(state, gap, lcp, lcp_state, outputs)``: the kernel's argument groups."""
-        return (self.state, self.gap, self.lcp, self.lcp_state, self.outputs)
+        """``(state, gap, lcp, lcp_state, outputs, axle)``: the kernel's argument groups."""
+        return (self.state, self.gap, self.lcp, self.lcp_state, self.outputs, self.axle)
 
     @property
     def result_nbytes(self) -> int:
         """Bytes of the arrays of the :class:`SimulationResult` of the full run (its
         ``node_force`` is the run's output buffer, counted here and in ``state_nbytes``)."""
         nt, nc = self.t.size, self.grid.nc
-        return 8 * (nt * (2 * nc + 7) + 7 * nc)
+        return 8 * (nt * (2 * nc + 7 + 2 * self.axle.active) + 7 * nc)
 
     @property
     def state_nbytes(self) -> int:
@@ -245,6 +265,10 @@ class Run:
         grid, road, t, u_off = self.grid, self.road, self.t, self.u_offset
         V, xi0, dt = p.speed_m_s, p.xi0_m, p.dt_s
         legacy = p.legacy_params()
+        ax = self.axle
+        # node_disp is measured from the static start's axle height (the kernels' rim
+        # coordinate includes the static spring deflection w_static)
+        w_s = ax.w_static if ax.active else 0.0
 
         def build(n_rows: int, interrupted: bool = False) -> SimulationResult:
             params = dict(legacy)
@@ -254,7 +278,7 @@ class Run:
             return SimulationResult.from_arrays(
                 t=t[:n_rows],
                 node_force=out.F[:n_rows],
-                node_disp=out.U[:n_rows] + u_off,
+                node_disp=(out.U[:n_rows] - w_s if ax.active else out.U[:n_rows]) + u_off,
                 residual=out.RES[:n_rows],
                 iterations=out.IT[:n_rows],
                 node_xy=grid.xy,
@@ -265,6 +289,8 @@ class Run:
                 static_disp=self.u_static + u_off,
                 params=params,
                 run_params=p,
+                axle_disp=ax.disp[:n_rows] if ax.active else None,
+                suspension_force=ax.force[:n_rows] if ax.active else None,
             )
 
         nt = t.size
@@ -274,7 +300,15 @@ class Run:
             while n < nt:
                 n1 = min(nt, n + chunk)
                 heights = road_heights(road, grid, t[n:n1], V, xi0)
-                status = kernel(n, n1, heights, *args)
+                # rolling start, convolution engines: the ramp before t = 0 (_start.py)
+                pre = None if self.prehistory is None else self.prehistory.displacement(n, n1)
+                if pre is not None:
+                    heights -= pre
+                try:
+                    status = kernel(n, n1, heights, *args)
+                finally:
+                    if pre is not None:
+                        out.U[n:n1] += pre
                 if status:
                     part = build(int(status))
                     raise ContactSolveError(
@@ -295,6 +329,47 @@ class Run:
             done = int(out.progress[0])
             return build(done + 1 if done > 0 else 1, interrupted=True)
         return build(nt)
+
+
+#: unit and admissible range of each number option of :func:`prepare_run`:
+#: (unit, lower bound or None, bound exclusive, whole number)
+_NUMBERS = {
+    "speed_kmh": ("in km/h", None, False, False),
+    "duration": ("in s", 0.0, True, False),
+    "dt": ("in s", 0.0, True, False),
+    "tread_modulus": ("in Pa", 0.0, True, False),
+    "tread_thickness": ("in m", 0.0, True, False),
+    "k_winkler": ("in N/m^3", 0.0, True, False),
+    "nu": ("(Poisson's ratio, at most 0.5)", -1.0, True, False),
+    "deflection": ("in m", 0.0, True, False),
+    "load": ("in N", 0.0, True, False),
+    "history": ("of steps", 0.0, True, True),
+    "xi0": ("in m", None, False, False),
+    "lcp_tol": ("(relative)", 0.0, True, False),
+    "lcp_max_iter": ("of iterations", 0.0, True, True),
+    "unsprung_mass": ("in kg", 0.0, False, False),
+    "suspension_stiffness": ("in N/m", 0.0, True, False),
+    "suspension_damping": ("in N s/m", 0.0, False, False),
+}
+
+
+def _check_numbers(**values: Any) -> None:
+    """TypeError for a number option that is not a real number (a str, a bool), ValueError
+    for one that is NaN, infinite or out of range; each names the option and its unit.
+    None passes (the option's default)."""
+    for name, v in values.items():
+        if v is None and name not in ("duration", "dt"):
+            continue
+        unit, low, strict, whole = _NUMBERS[name]
+        kind = "a whole number" if whole else "a real number"
+        if isinstance(v, bool) or not isinstance(v, numbers.Integral if whole else numbers.Real):
+            raise TypeError(f"{name} must be {kind} {unit}, got {type(v).__name__} {v!r}")
+        bad = not math.isfinite(v) or (low is not None and (v <= low if strict else v < low))
+        if name == "nu":
+            bad = bad or v > 0.5
+        if bad:
+            rng = "" if low is None else f" {'>' if strict else '>='} {low:g}"
+            raise ValueError(f"{name} must be a finite number{rng} {unit}, got {v!r}")
 
 
 def prepare_run(
@@ -320,13 +395,28 @@ def prepare_run(
     lcp_max_iter: int | None = None,
     allow_coarse_dt: bool = False,
     steady_convective: bool = False,
+    start: str = "static",
+    allow_unstable_dt: bool = False,
+    axle: str | None = None,
+    unsprung_mass: float = Suspension.unsprung_mass,
+    suspension_stiffness: float = Suspension.stiffness,
+    suspension_damping: float = Suspension.damping,
     **tyre_kw,
 ) -> Run:
     """Validate the options and do all the set-up of a contact simulation.
 
     The parameters are those of :func:`contactsim.contact.simulate` (which is
     ``prepare_run(...).execute(progress=..., chunk=...)``), without ``progress`` and
-    ``chunk``. Units: speed km/h, times s, lengths m, forces N, moduli Pa.
+    ``chunk``. Units: speed km/h, times s, lengths m, forces N, moduli Pa, masses kg.
+
+    ``axle="suspension"`` (the default when the tyre model carries its rim participation
+    ``Phi^T M 1_z``; docs/axle.md) lets the rim move vertically on a suspension
+    (``unsprung_mass`` kg, ``suspension_stiffness`` N/m, ``suspension_damping`` N s/m) that
+    carries the prescribed ``load`` (N; default the model's static load): the run starts
+    from the static contact at that load on the road under the patch at t = 0.
+    ``axle="fixed"`` holds the rim at its static height (the behaviour before the moving
+    axle; ``axle=None`` falls back to it for a model without rim participation). ``load=``
+    presses any basis to that static load (for a loaded one by moving the road plane).
 
     Returns
     -------
@@ -339,13 +429,46 @@ def prepare_run(
     ValueError
         For invalid options, a road that does not cover the run, a time step too coarse
         for the grid, or a ``table`` that would need more than 2 GiB (pass ``history=``).
+    UnstableTimeStepError
+        (a ValueError) When ``dt`` is above the stability limit of the discretised contact
+        system (:mod:`._stability`), unless ``allow_unstable_dt``.
+
+    Notes
+    -----
+    ``start="rolling"`` (default) starts from the state of a tyre that has been rolling
+    over a road rising at its rate at t = 0 under every node; ``start="static"`` from
+    static equilibrium on the road at t = 0 (the former start, bit for bit). See
+    :mod:`._start`. ``allow_unstable_dt=True`` runs a dt whose step map has a spectral
+    radius above 1 (the check still runs and is recorded in ``params``).
     """
     t_start = time.perf_counter()
     if engine not in ENGINES:
         raise ValueError(f"unknown engine {engine!r}: use one of {', '.join(ENGINES)}")
-    for name, v in (("duration", duration), ("dt", dt)):
-        if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
-            raise ValueError(f"{name} must be a finite positive time in s, got {v!r}")
+    if start not in STARTS:
+        raise ValueError(f"unknown start {start!r}: use one of {', '.join(STARTS)}")
+    if axle is not None and axle not in AXLES:
+        raise ValueError(f"unknown axle {axle!r}: use one of {', '.join(AXLES)}")
+    _check_numbers(
+        speed_kmh=speed_kmh,
+        duration=duration,
+        dt=dt,
+        tread_modulus=tread_modulus,
+        tread_thickness=tread_thickness,
+        k_winkler=k_winkler,
+        nu=nu,
+        deflection=deflection,
+        load=load,
+        history=history,
+        xi0=xi0,
+        lcp_tol=lcp_tol,
+        lcp_max_iter=lcp_max_iter,
+        unsprung_mass=unsprung_mass,
+        suspension_stiffness=suspension_stiffness,
+        suspension_damping=suspension_damping,
+    )
+    suspension = Suspension(
+        float(unsprung_mass), float(suspension_stiffness), float(suspension_damping)
+    )
     nsteps = int(round(duration / dt))
     if nsteps < 1:
         raise ValueError(f"duration {duration} s is shorter than one step dt = {dt} s")
@@ -379,19 +502,70 @@ def prepare_run(
     )
     h0 = road_heights(road, grid, np.array([0.0]), V, xi0)[0]
     Cst = static_compliance(system)
-    f_s, road_z, sinfo = static_contact(
-        system,
-        Ct,
-        h0,
-        deflection=deflection,
-        load=load,
-        lcp="bpp",
-        tol=lcp_tol,
-        C_static=Cst,
-    )
+    if axle is None:
+        axle = "suspension" if system.rim is not None else "fixed"
+    if axle == "suspension" and system.rim is None:
+        raise ValueError(
+            f"tyre {system.name!r} carries no rim participation (Phi^T M 1_z and the tyre "
+            "mass), which axle='suspension' needs: rebuild the model (RollingModel.from_basis "
+            "stores it) or pass axle='fixed' (CLI --axle fixed)"
+        )
+    if start == "rolling" and axle == "suspension":
+        raise ValueError(
+            "start='rolling' is derived for the rim held at its height: with the moving axle "
+            "use start='static' (CLI --start static), or axle='fixed' (--axle fixed)"
+        )
+
+    def solve_static(h):
+        if grid.is_loaded and load is not None:
+            return _loaded_to_load(system, Ct, h, load, deflection, lcp_tol, Cst)
+        if axle == "suspension" and grid.is_loaded:
+            # the prescribed load defaults to the model's static load, on the road under
+            # the patch at t = 0 (not on the basis' plane, where texture would change it)
+            return _loaded_to_load(system, Ct, h, float(grid.f0.sum()), deflection, lcp_tol, Cst)
+        return static_contact(
+            system,
+            Ct,
+            h,
+            deflection=deflection,
+            load=load,
+            lcp="bpp",
+            tol=lcp_tol,
+            C_static=Cst,
+        )
+
+    f_s, road_z, sinfo = solve_static(h0)
     f0 = grid.f0
+    # -- rolling start (issue 10, _start.py): forces, rates and modal state at t = 0 --
+    rs = None
+    if start == "rolling":
+        hdot = road_rates(road, grid, V, float(xi0), dt)
+        if np.any(hdot != 0):
+            rs = rolling_start(system, Ct, Cst, h0, hdot, solve_static, first=(f_s, road_z, sinfo))
+            f_s, road_z, sinfo = rs.f, rs.road_z, rs.info
     df_s = f_s - f0
     u_s = Cst @ df_s
+    load_N = float(f_s.sum()) if axle == "suspension" else load
+    w_s = 0.0
+    if axle == "suspension":
+        # the rim is one more pole pair; its static spring deflection under f_s - f0 is
+        # w_s (the spring's preload makes the suspension force the load at w_s)
+        poles_a, L_a, R_a, lw = suspended_factors(system.rim, suspension)
+        system = ContactSystem(
+            poles=poles_a,
+            L=L_a,
+            R=R_a,
+            grid=grid,
+            speed=system.speed,
+            spin=system.spin,
+            name=system.name,
+            provenance=system.provenance,
+            info=system.info,
+            u_offset=system.u_offset,
+            rim=system.rim,
+        )
+        m = system.poles.size
+        w_s = float(-2.0 * np.real((lw / system.poles) @ (system.R @ df_s)))
 
     E, c0, c1 = foh_coefficients(system.poles, dt)
     L, R = system.L, system.R
@@ -403,6 +577,10 @@ def prepare_run(
             "tread='none' the structure alone has almost no instantaneous compliance; use a "
             "tread model or a residual flexibility"
         )
+    # -- time-step stability (issue 10, _stability.py): the step map's spectral radius --
+    stab = check_time_step(
+        system, C - Cs, float(dt), f_s > 0, allow_unstable_dt=bool(allow_unstable_dt)
+    )
     code, method_name = lcp_method_code(lcp, C)
     max_iter = lcp_max_iter or (2 * nc + 50 if code == K.BPP else 100 * nc + 1000)
     u_off = np.zeros(nc) if system.u_offset is None else system.u_offset
@@ -410,6 +588,13 @@ def prepare_run(
     hist_len = nsteps if history is None else int(history)
     if engine != "recursive" and hist_len < 1:
         raise ValueError(f"history must be >= 1 step, got {history}")
+    # -- history guard (issue 10, _stability.py): a memory shorter than g's decay --
+    notes = []
+    if engine != "recursive" and history is not None:
+        hrep = history_report(system, float(dt), hist_len, f_s > 0)
+        if hrep.short:
+            notes.append(hrep.message())
+            warnings.warn(hrep.message(), RuntimeWarning, stacklevel=2)
     if engine == "table":
         need = 8 * (hist_len + 1) * nc * nc
         if need > TABLE_MEMORY_LIMIT:
@@ -427,7 +612,7 @@ def prepare_run(
         IT=np.zeros(nt, dtype=np.int64),
         progress=np.array([0], np.int64),
     )
-    outputs.F[0], outputs.U[0] = f_s, u_s
+    outputs.F[0], outputs.U[0] = f_s, (u_s + w_s if rs is None else rs.u)
     outputs.RES[0], outputs.IT[0] = sinfo["residual"], sinfo["iterations"]
     f = f_s.copy()
     lcp_state = LCPState(
@@ -447,14 +632,23 @@ def prepare_run(
     )
     ctd = np.ascontiguousarray(np.diag(Ct))
     gap = Gap(
-        b=np.ascontiguousarray(grid.z_static + u_off - road_z),
+        b=np.ascontiguousarray(grid.z_static + u_off - road_z - w_s),
         Cf0=C @ f0,
         f0=f0,
         Cs=Cs,
         ctd=ctd,
         ct_diag=bool(np.count_nonzero(Ct - np.diag(ctd)) == 0),
     )
-    state = _engine_state(engine, system, dt, E, c0, c1, df_s, u_s, Cs, hist_len)
+    state = _engine_state(engine, system, dt, E, c0, c1, df_s, u_s + w_s, Cs, hist_len)
+    prehistory = None
+    if rs is not None:
+        if engine == "recursive":
+            state.zr[:], state.zi[:] = rs.z0.real, rs.z0.imag
+        else:
+            prehistory = PreHistory(L=system.L, poles=system.poles, zeta=rs.zeta, dt=float(dt))
+    ax = fixed_axle()
+    if axle == "suspension":
+        ax = _axle_group(engine, system, lw, dt, c1, df_s, w_s, load_N, suspension, hist_len, nt)
 
     params = RunParams(
         tyre=system.name,
@@ -475,7 +669,7 @@ def prepare_run(
         nu=float(nu),
         residual_flexibility=residual is not None,
         deflection_m=None if deflection is None else float(deflection),
-        load_N=None if load is None else float(load),
+        load_N=None if load_N is None else float(load_N),
         road_z_m=float(road_z),
         xi0_m=float(xi0),
         lcp=method_name,
@@ -488,6 +682,14 @@ def prepare_run(
         steady_convective=system.u_offset is not None,
         tyre_spec=tyre_spec,
         road_spec=road_spec,
+        start=start,
+        allow_unstable_dt=bool(allow_unstable_dt),
+        stability_radius=float(stab.radius),
+        dt_stable_max_s=stab.dt_max,
+        axle=axle,
+        unsprung_mass_kg=suspension.unsprung_mass if axle == "suspension" else None,
+        suspension_stiffness_N_m=suspension.stiffness if axle == "suspension" else None,
+        suspension_damping_N_s_m=suspension.damping if axle == "suspension" else None,
     )
     return Run(
         params=params,
@@ -496,7 +698,7 @@ def prepare_run(
         C_tread=Ct,
         C_static=Cst,
         f_static=f_s,
-        u_static=u_s,
+        u_static=u_s if rs is None else rs.u,
         static_info=sinfo,
         t=np.arange(nt) * dt,
         state=state,
@@ -504,7 +706,69 @@ def prepare_run(
         lcp=lcp_args,
         lcp_state=lcp_state,
         outputs=outputs,
+        axle=ax,
         setup_s=time.perf_counter() - t_start,
+        prehistory=prehistory,
+        stability=stab,
+        notes=notes,
+    )
+
+
+def _loaded_to_load(system, Ct, h0, load, deflection, tol, Cst):
+    """Static contact of a loaded basis pressed to ``load`` (N) on the heights ``h0``: the
+    road plane (the axle height) moves until the static force is the load."""
+    grid = system.grid
+    if deflection is not None:
+        raise ValueError(
+            "this tyre basis is loaded (it carries its static contact force, "
+            f"{grid.f0.sum():.6g} N): deflection= applies to unloaded bases only; give load="
+        )
+    if not (isinstance(load, int | float) and math.isfinite(load) and load > 0):
+        raise ValueError(f"load must be finite and > 0 (N), got {load}")
+    Cfull = Cst + Ct
+    z = grid.z_static if system.u_offset is None else grid.z_static + system.u_offset
+    first_touch = float(np.min(z - h0))
+    road_z = _road_for_load(Cfull, z, grid.f0, h0, float(load), first_touch, "bpp", tol, None)
+    sol = _static_solve(Cfull, z - road_z, h0, grid.f0, "bpp", tol, None)
+    info = {"iterations": sol.iterations, "residual": sol.residual, "method": sol.method}
+    return sol.f, road_z, info
+
+
+def _axle_group(engine, system, lw, dt, c1, df_s, w_s, load, suspension, hist_len, nt):
+    """The :class:`Axle` of a suspended run at its static start (rim at ``w_s``, m)."""
+    R, poles = system.R, system.poles
+    lv = lw * poles
+    nc = system.grid.nc
+    if engine == "table":
+        wk = lag_weights(poles, dt, hist_len)  # (K + 1, m)
+        hw = 2.0 * np.real((wk * lw) @ R)
+        hv = 2.0 * np.real((wk * lv) @ R)
+    elif engine == "direct":
+        hw = 2.0 * np.real((c1 * lw) @ R)[None, :]
+        hv = 2.0 * np.real((c1 * lv) @ R)[None, :]
+    else:
+        hw = hv = np.zeros((0, nc))
+    wbase = w_s - float(hw[0] @ df_s) if hw.shape[0] else 0.0
+    vbase = -float(hv[0] @ df_s) if hv.shape[0] else 0.0
+    disp = np.zeros(nt)
+    force = np.zeros(nt)
+    force[0] = load
+    return Axle(
+        active=True,
+        lwr=np.ascontiguousarray(lw.real),
+        lwi=np.ascontiguousarray(lw.imag),
+        lvr=np.ascontiguousarray(lv.real),
+        lvi=np.ascontiguousarray(lv.imag),
+        hw=np.ascontiguousarray(hw),
+        hv=np.ascontiguousarray(hv),
+        wbase=float(wbase),
+        vbase=float(vbase),
+        w_static=float(w_s),
+        load=float(load),
+        stiffness=float(suspension.stiffness),
+        damping=float(suspension.damping),
+        disp=disp,
+        force=force,
     )
 
 

@@ -47,6 +47,10 @@ class ContactFactors:
         Wall time of the look-up or of the eigen-solve, s.
     diagnostics : dict
         Those of :func:`contactsim.rolling.solve_state_space`, plus ``n_unstable``.
+    model : RollingModel, optional
+        The model the factors belong to.
+    D_tilde, K_tilde : (N, N) ndarray, optional
+        The state matrices at this speed, 1/s and 1/s^2 (what a moving axle couples to).
     """
 
     poles: np.ndarray
@@ -57,6 +61,9 @@ class ContactFactors:
     source: str
     seconds: float
     diagnostics: dict = field(default_factory=dict)
+    model: RollingModel | None = None
+    D_tilde: np.ndarray | None = None
+    K_tilde: np.ndarray | None = None
 
 
 def _consistent(arrays: dict, nc: int) -> bool:
@@ -169,6 +176,9 @@ def contact_factors(
                 source="cache",
                 seconds=time.perf_counter() - t0,
                 diagnostics=diag,
+                model=model,
+                D_tilde=Dt,
+                K_tilde=Kt,
             )
     e = solve_state_space(Dt, Kt, cluster_tol, eig_method)
     diag = dict(e.diagnostics)
@@ -186,6 +196,9 @@ def contact_factors(
         source="computed",
         seconds=time.perf_counter() - t0,
         diagnostics=diag,
+        model=model,
+        D_tilde=Dt,
+        K_tilde=Kt,
     )
 
 
