@@ -362,6 +362,8 @@ class SimulationResult:
         ``third_octave`` holds ``centre_hz``, ``rms_N`` and ``level_db`` (dB re 1 N, None
         for a band with no power) of the bands the run resolves
         (:meth:`third_octave_spectrum`, mean removed); all empty for fewer than 4 steps.
+        ``realtime_factor_loop`` and ``realtime_factor_total`` are the real-time factors of
+        the loop alone and end to end.
         """
         F = self.total_force
         runtime = float(self.params.get("runtime_s", float("nan")))
@@ -384,7 +386,7 @@ class SimulationResult:
                 "mean_axle_disp_mm": float(np.mean(self.axle_disp) * 1e3),
                 "axle_disp_range_mm": float(np.ptp(self.axle_disp) * 1e3),
             }
-        return {
+        out = {
             "mean_force_N": float(np.mean(F)),
             "peak_force_N": float(np.max(F)),
             "rms_force_N": float(np.sqrt(np.mean(F * F))),
@@ -396,6 +398,14 @@ class SimulationResult:
             **axle,
             "third_octave": bands,
         }
+        # real-time factors (issue 12): of the time loop alone (params "loop_s", s) and end
+        # to end (params "total_s", the whole process as the CLI measured it; else
+        # runtime_s); NaN when the time is not known
+        loop_s = float(self.params.get("loop_s", float("nan")))
+        total_s = float(self.params.get("total_s", runtime))
+        out["realtime_factor_loop"] = sim_time / loop_s if loop_s > 0 else float("nan")
+        out["realtime_factor_total"] = sim_time / total_s if total_s > 0 else float("nan")
+        return out
 
     def third_octave_spectrum(
         self,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 
 import numpy as np
 
@@ -188,6 +189,13 @@ def register(subparsers) -> None:
     p.add_argument("--plot", default=None, help="also write a quick figure (png/pdf)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    # eigen cache (issue 12): poles and contact factors stored per tyre, speed and damping
+    p.add_argument(
+        "--no-cache",
+        action="store_true",
+        help="solve the eigenproblem even when the eigen cache holds it, and store nothing "
+        "(cache: $CONTACTSIM_CACHE_DIR/eigen or ~/.cache/contactsim/eigen)",
+    )
     add_damping_args(p)
     p.set_defaults(func=handler)
 
@@ -232,10 +240,22 @@ def _setup(args, phase: list[str]):
     step(f"eigen-solve of the rolling tyre at {args.speed_kmh:g} km/h ({n_modes} modes)")
     try:
         system = contact_system(
-            tyre, args.speed_kmh, steady_convective=args.steady_convective, **kw
+            tyre,
+            args.speed_kmh,
+            steady_convective=args.steady_convective,
+            cache=not args.no_cache,
+            **kw,
         )
     except RuntimeError as exc:  # e.g. rolling.UnstablePoleError at a high speed
         raise CLIError(str(exc)) from exc
+    eig = system.info.get("eigen")
+    if eig and not args.no_progress:
+        how = "read from the eigen cache" if eig["source"] == "cache" else "computed"
+        print(
+            f"contactsim simulate: eigen-solve {how} in {eig['seconds']:.2f} s",
+            file=sys.stderr,
+            flush=True,
+        )
     system.name = system.name or str(args.tyre)
     press = {
         "axle": args.axle,
@@ -286,6 +306,19 @@ def _setup(args, phase: list[str]):
     step(f"loading the {args.engine} kernel (compiled once, then cached)")
     run.load_kernel()
     return run
+
+
+def _process_age(t_handler: float) -> float:
+    """Seconds since this process started (Linux ``/proc``), else since ``t_handler``."""
+    import os
+
+    try:
+        with open("/proc/self/stat") as f:
+            start = int(f.read().rsplit(")", 1)[1].split()[19]) / os.sysconf("SC_CLK_TCK")
+        with open("/proc/uptime") as f:
+            return float(f.read().split()[0]) - start
+    except (OSError, ValueError, IndexError):
+        return time.perf_counter() - t_handler
 
 
 def _too_long(args, exc: BaseException) -> str:
@@ -352,6 +385,7 @@ def handler(args) -> int:
         run_setup,
     )
 
+    t_handler = time.perf_counter()
     if args.deflection_mm is not None and args.load_n is not None:
         raise CLIError("give --load-n or --deflection-mm, not both")
     rrd = _check_outputs(args)
@@ -381,6 +415,7 @@ def handler(args) -> int:
     def progress(done, total):
         bar.update(done - bar.n)
 
+    t_loop = time.perf_counter()
     try:
         result = run.execute(progress=progress if bar else None)
         failure = None
@@ -399,6 +434,7 @@ def handler(args) -> int:
             file=sys.stderr,
         )
         return exit_code()
+    result.params["loop_s"] = time.perf_counter() - t_loop  # realtime_factor_loop
     with held_signals() as held:
         result.params["tyre_spec"] = str(args.tyre)
         result.params["road_spec"] = str(args.road)
@@ -429,6 +465,7 @@ def handler(args) -> int:
         except (ImportError, RuntimeError) as exc:
             raise CLIError(f"--spawn: {exc} (the result was saved to {args.out})") from exc
     interrupted = result.interrupted or bool(held)
+    result.params["total_s"] = _process_age(t_handler)  # realtime_factor_total
     summary = result.summary()
     summary["out"] = str(args.out)
     summary["rrd"] = rrd
@@ -452,7 +489,9 @@ def handler(args) -> int:
             print(line)
         print(
             f"  runtime {summary['runtime_s']:.3f} s, real-time factor "
-            f"{summary['realtime_factor']:.3g} (simulated / wall time); wrote {args.out}"
+            f"{summary['realtime_factor']:.3g} (simulated / wall time; loop alone "
+            f"{summary['realtime_factor_loop']:.3g}, end to end "
+            f"{summary['realtime_factor_total']:.3g}); wrote {args.out}"
             + (f" and {rrd} (open: contactsim view {rrd})" if rrd else "")
         )
     if failure is not None:
