@@ -6,6 +6,12 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault(
     "NUMBA_CACHE_DIR", os.path.join(os.path.dirname(__file__), "..", ".numba_cache")
 )
+# the eigen cache of the test session lives in a fresh folder (not the user's ~/.cache), so
+# every run starts cold and no test reads an entry another run left behind
+if "CONTACTSIM_CACHE_DIR" not in os.environ:
+    import tempfile
+
+    os.environ["CONTACTSIM_CACHE_DIR"] = tempfile.mkdtemp(prefix="contactsim-test-cache-")
 
 
 import pytest  # noqa: E402

@@ -55,7 +55,8 @@ def test_loaded_ring_sinusoid_matches_receptance(ring_loaded):
     speed_kmh, dt, f_exc, amp = 60.0, 1e-4, 120.0, 1e-7
     system = contact_system(ring_loaded, speed_kmh, alpha=300.0)
     lam = system.speed / f_exc
-    r = simulate(system, sinusoid(amp, lam), duration=0.25, dt=dt)
+    # the discrete transfer function below is that of the rim held at its height
+    r = simulate(system, sinusoid(amp, lam), duration=0.25, dt=dt, axle="fixed")
     g = system.grid
     A = np.flatnonzero(g.f0 > 0)
     assert np.all(r.node_force[:, A] > 0), "test premise: no loss of contact"
@@ -101,7 +102,14 @@ def test_steady_convective_option(ring_loaded):
 
     def run(v, **kw):
         r = simulate(
-            ring_loaded, flat(), speed_kmh=v, duration=0.002, dt=1e-4, steady_convective=True, **kw
+            ring_loaded,
+            flat(),
+            speed_kmh=v,
+            duration=0.002,
+            dt=1e-4,
+            steady_convective=True,
+            axle="fixed",  # the load deficit below is measured with the rim held
+            **kw,
         )
         assert np.ptp(r.total_force) < 1e-9 * r.total_force[0], "steady: no transient"
         return r

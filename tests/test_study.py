@@ -217,7 +217,7 @@ def test_cli_report_help_and_run(tmp_path):
 @pytest.mark.parametrize("bad", [["--contact-duration", "0"]])
 def test_cli_report_bad_args(tmp_path, bad):
     p = _cli("--out", str(tmp_path), *bad)
-    assert p.returncode == 2 and "must be > 0" in p.stderr, p.stderr
+    assert p.returncode == 2 and "must be a number > 0" in p.stderr, p.stderr
 
 
 def test_truncate_modes_model_equals_truncated_basis():
