@@ -256,3 +256,32 @@ def test_shipped_loaded_fe_model_carries_the_rim_participation():
     assert p is not None and p.shape == model.omega.shape and np.all(np.isfinite(p))
     assert 5.0 < model.tyre_mass < 15.0, "a passenger-car tyre's mass, kg"
     assert 0.5 * model.tyre_mass < p @ p < model.tyre_mass
+
+
+def test_suspended_factors_come_from_the_eigen_cache_the_second_time(tmp_path, monkeypatch):
+    """The (N + 1)-DOF eigen-solve of the suspended tyre is cached like the tyre's own: a
+    second call reads the entry (bit-identical), cache=False solves again."""
+    import contactsim.rolling as rolling
+    from contactsim.contact import _axle
+    from contactsim.contact import contact_system as cs
+
+    monkeypatch.setenv("CONTACTSIM_CACHE_DIR", str(tmp_path))
+    system = cs("builtin:ring-loaded", 60.0)
+    calls = []
+    real = rolling.solve_state_space
+
+    def counting(*a, **k):
+        calls.append(1)
+        return real(*a, **k)
+
+    monkeypatch.setattr(rolling, "solve_state_space", counting)
+    susp = _axle.Suspension(35.0, 25e3, 1.5e3)
+    a = _axle.suspended_factors(system.rim, susp)
+    b = _axle.suspended_factors(system.rim, susp)
+    assert len(calls) == 1, "the second call is a cache hit"
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+    _axle.suspended_factors(system.rim, susp, cache=False)
+    assert len(calls) == 2
+    other = _axle.suspended_factors(system.rim, _axle.Suspension(35.0, 30e3, 1.5e3))
+    assert len(calls) == 3 and not np.array_equal(other[0], a[0]), "key holds the suspension"

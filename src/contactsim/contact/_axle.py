@@ -124,9 +124,14 @@ def rim_coupling(tyre) -> RimCoupling | None:
 
 
 def suspended_factors(
-    rim: RimCoupling, suspension: Suspension
+    rim: RimCoupling, suspension: Suspension, *, cache: bool = True
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Poles and factors of the tyre on a moving rim (the (N + 1)-DOF system above).
+
+    With ``cache`` (default) the result is kept in the eigen cache
+    (:func:`contactsim.rolling.eigen_cache_dir`), keyed by the system's matrices: a
+    second run of the same tyre, speed, damping and suspension reads it instead of
+    solving the (2N + 2)-state eigenproblem again.
 
     Returns
     -------
@@ -140,7 +145,7 @@ def suspended_factors(
     lw : (m + 1,) complex array
         The rim translation's row: ``w = 2 Re(lw z)``, m.
     """
-    from ..rolling import solve_state_space
+    from ..rolling import eigen_cache_key, load_eigen_entry, solve_state_space, store_eigen_entry
 
     p = rim.participation
     N = p.size
@@ -158,12 +163,25 @@ def suspended_factors(
     Kq = np.zeros((N + 1, N + 1))
     Dq[:N, :N], Kq[:N, :N] = rim.D_tilde, rim.K_tilde
     Dq[N, N], Kq[N, N] = suspension.damping, suspension.stiffness
-    eig = solve_state_space(Minv @ Dq, Minv @ Kq, rim.cluster_tol)
     nc = rim.phi_c.shape[0]
     B = np.empty((nc, N + 1))  # rows: the contact nodes' absolute displacement
     B[:, :N], B[:, N] = rim.phi_c, 1.0
-    L, R = eig.factors(B, B @ Minv.T)  # excitation rows (M_q^-1 B^T)^T
+    A_d, A_k, B_x = Minv @ Dq, Minv @ Kq, B @ Minv.T
+    names = ("poles", "L", "R", "lw")
+    key = eigen_cache_key(
+        "suspended", {"D": A_d, "K": A_k, "B": B, "Bx": B_x}, {"cluster_tol": rim.cluster_tol}
+    )
+    if cache:
+        hit = load_eigen_entry(key, names)
+        if hit is not None:
+            a = hit[0]
+            return a["poles"], a["L"], a["R"], a["lw"]
+    eig = solve_state_space(A_d, A_k, rim.cluster_tol)
+    L, R = eig.factors(B, B_x)  # excitation rows (M_q^-1 B^T)^T
     e_w = np.zeros((1, N + 1))
     e_w[0, N] = 1.0
     lw = (e_w @ eig.V_top)[0]
+    if cache:
+        arrays = {"poles": eig.poles, "L": L, "R": R, "lw": lw}
+        store_eigen_entry(key, arrays, {"kind": "suspended"})
     return eig.poles, L, R, lw

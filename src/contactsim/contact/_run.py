@@ -550,7 +550,9 @@ def prepare_run(
     if axle == "suspension":
         # the rim is one more pole pair; its static spring deflection under f_s - f0 is
         # w_s (the spring's preload makes the suspension force the load at w_s)
-        poles_a, L_a, R_a, lw = suspended_factors(system.rim, suspension)
+        poles_a, L_a, R_a, lw = suspended_factors(
+            system.rim, suspension, cache=bool(tyre_kw.get("cache", True))
+        )
         system = ContactSystem(
             poles=poles_a,
             L=L_a,

@@ -12,6 +12,9 @@ import warnings
 from ._cached import ContactFactors, contact_factors, rolling_poles
 from ._campbell import campbell
 from ._factor_cache import cache_dir as eigen_cache_dir
+from ._factor_cache import cache_key as eigen_cache_key
+from ._factor_cache import load_entry as load_eigen_entry
+from ._factor_cache import store_entry as store_eigen_entry
 from ._green import GreenFunction, green_via_ifft
 from ._model import RollingModel
 from ._operators import circumferential_derivatives, cross_ey, rolling_operators
@@ -33,6 +36,9 @@ __all__ = [
     "cross_ey",
     "damping_matrix",
     "eigen_cache_dir",
+    "eigen_cache_key",
+    "load_eigen_entry",
+    "store_eigen_entry",
     "green_via_ifft",
     "rolling_operators",
     "rolling_poles",
