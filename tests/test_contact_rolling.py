@@ -122,9 +122,11 @@ def test_steady_convective_option(ring_loaded):
     np.testing.assert_allclose(r0.node_force[-1], r0.f0, rtol=0, atol=1e-9 * r0.f0.max())
     from contactsim.rolling import RollingModel
 
-    with pytest.raises(ValueError, match="needs the ModalBasis"):
+    bare = RollingModel.from_basis(ring_loaded, nodes="contact")
+    bare.convective_loads = None  # a model without the data (tests/test_convective.py)
+    with pytest.raises(ValueError, match="needs a ModalBasis"):
         simulate(
-            RollingModel.from_basis(ring_loaded, nodes="contact"),
+            bare,
             flat(),
             speed_kmh=50.0,
             duration=0.001,

@@ -18,7 +18,12 @@ import scipy.sparse as sp
 
 __all__ = ["ModalBasis", "BasisError", "node_angles", "check_file_signature", "UNREADABLE_ERRORS"]
 
-_ATTRS = ("load_N", "pressure_Pa", "rolling_radius_m", "name", "provenance", "road_z")
+_ATTRS = (
+    "load_N", "pressure_Pa", "rolling_radius_m", "name", "provenance", "road_z",
+    "tread_thickness_m",
+)  # fmt: skip
+#: optional arrays of the schema besides the required ones (CONVENTIONS 2, docs/residual.md)
+_OPTIONAL = ("nodes_ref", "static_force", "contact_nodes", "contact_area", "residual_flexibility")
 _DIRS = {"x": 0, "y": 1, "z": 2}
 
 
@@ -121,6 +126,13 @@ class ModalBasis:
         Height of the flat road the basis was loaded against, m.
     load_N, pressure_Pa, rolling_radius_m : float, optional
         Vertical load (N), inflation pressure (Pa), rolling radius (m).
+    residual_flexibility : (k, k) array_like, optional
+        Static compliance of the truncated modes at the contact nodes, vertical,
+        ``K^-1[c, c] - Phi_c diag(1/omega^2) Phi_c^T`` (m/N, symmetric, positive
+        semi-definite), in ``contact_nodes`` order (docs/residual.md).
+    tread_thickness_m : float, optional
+        Thickness of the tread rubber the basis' structure models (a meshed tread), m;
+        None or 0: the tread is not part of the basis (a ring).
     name, provenance : str
         Labels carried into files and results.
     check : bool
@@ -143,6 +155,8 @@ class ModalBasis:
     load_N: float | None = None
     pressure_Pa: float | None = None
     rolling_radius_m: float | None = None
+    residual_flexibility: np.ndarray | None = None
+    tread_thickness_m: float | None = None
     name: str = ""
     provenance: str = ""
     check: bool = field(default=True, repr=False)
@@ -167,13 +181,13 @@ class ModalBasis:
             self.theta_ref = node_angles(self.nodes_ref)
         else:
             self.theta_ref = np.ascontiguousarray(self.theta_ref, dtype=float)
-        for key in ("static_force", "contact_area"):
+        for key in ("static_force", "contact_area", "residual_flexibility"):
             v = getattr(self, key)
             if v is not None:
                 setattr(self, key, np.ascontiguousarray(v, dtype=float))
         if self.contact_nodes is not None:
             self.contact_nodes = np.ascontiguousarray(self.contact_nodes).astype(np.int64)
-        for key in ("road_z", "load_N", "pressure_Pa", "rolling_radius_m"):
+        for key in ("road_z", "load_N", "pressure_Pa", "rolling_radius_m", "tread_thickness_m"):
             v = getattr(self, key)
             if v is not None:
                 setattr(self, key, float(v))
@@ -298,6 +312,14 @@ class ModalBasis:
                     raise BasisError("contact_area must be positive (m^2)")
         elif self.contact_area is not None:
             raise BasisError("contact_area given without contact_nodes")
+        if self.residual_flexibility is not None:
+            k = -1 if self.contact_nodes is None else self.contact_nodes.size
+            if self.residual_flexibility.shape != (k, k):
+                raise BasisError(
+                    f"residual_flexibility must be (k, k) = ({k}, {k}) on the contact nodes "
+                    f"(m/N), got {self.residual_flexibility.shape}"
+                )
+            _finite("residual_flexibility", self.residual_flexibility)
         err = self.normalisation_error()
         if not err <= self.mass_rtol:
             raise BasisError(
@@ -406,7 +428,7 @@ class ModalBasis:
             )
         else:
             d["mass"] = self.mass
-        for key in ("static_force", "contact_nodes", "contact_area"):
+        for key in _OPTIONAL[1:]:
             if getattr(self, key) is not None:
                 d[key] = getattr(self, key)
         for key in _ATTRS:
@@ -458,7 +480,7 @@ class ModalBasis:
         else:
             raise BasisError("basis data has neither 'mass' nor 'mass_data' (CSR)")
         kw: dict[str, Any] = {}
-        for key in ("nodes_ref", "static_force", "contact_nodes", "contact_area"):
+        for key in _OPTIONAL:
             if key in d:
                 kw[key] = np.asarray(d[key])
         if "theta_ref" in d and bool(np.asarray(d.get("theta_ref_given", True))):

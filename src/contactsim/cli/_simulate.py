@@ -52,9 +52,17 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--tread",
-        choices=["winkler", "halfspace", "layer", "none"],
-        default="winkler",
-        help="local tread compliance (default winkler)",
+        choices=["auto", "winkler", "halfspace", "layer", "none"],
+        default="auto",
+        help="local tread compliance (default auto: a Winkler layer of the tread thickness "
+        "the model does not mesh; none for the FE tyres with their residual flexibility)",
+    )
+    p.add_argument(
+        "--residual",
+        choices=["auto", "off"],
+        default="auto",
+        help="residual flexibility of the truncated modes (default auto: the model's own, "
+        "if it carries one; off: modes only)",
     )
     p.add_argument(
         "--tread-modulus-mpa",
@@ -184,6 +192,7 @@ def _setup(args, phase: list[str]):
         engine=args.engine,
         history=args.history,
         tread=args.tread,
+        residual=args.residual,
         tread_modulus=args.tread_modulus_mpa * 1e6,
         tread_thickness=args.tread_thickness_mm * 1e-3,
         lcp=args.lcp,

@@ -37,7 +37,7 @@ from ._kernel_args import (
 from ._lcp import lcp_method_code
 from ._static import static_compliance, static_contact
 from ._system import ContactSystem, contact_system
-from ._tread import tread_compliance
+from ._tread import resolve_residual, resolve_tread, tread_compliance
 
 __all__ = ["ENGINES", "TABLE_MEMORY_LIMIT", "ContactSolveError", "Run", "prepare_run"]
 
@@ -109,9 +109,10 @@ class Run:
     road : object
         The road (``height(xi, y)`` in m).
     C_tread : (nc, nc) array
-        Tread compliance, m/N.
+        Tread compliance, m/N (the layer only).
     C_static : (nc, nc) array
-        Steady-rolling static compliance of the structure, m/N.
+        Steady-rolling static compliance of the structure, m/N (with the residual
+        flexibility when one is applied).
     f_static : (nc,) array
         Static contact forces on the road at t = 0, N.
     u_static : (nc,) array
@@ -126,13 +127,16 @@ class Run:
     gap : Gap
         Gap and displacement terms of the kernels.
     lcp : LCPArgs
-        The per-step LCP (``C = C_s + C_tread``, solver, tolerance, cap).
+        The per-step LCP (``C = C_s + C_res + C_tread``, solver, tolerance, cap).
     lcp_state : LCPState
         Warm start and cache of the LCP solver (updated by :meth:`execute`).
     outputs : Outputs
         Preallocated output rows (row 0 holds the static start).
     setup_s : float
         Wall time of the set-up, s (part of the result's ``runtime_s``).
+    C_residual : (nc, nc) array or None
+        Residual flexibility of the truncated modes added to ``C_static`` and to the
+        per-step ``C_s``, m/N (None: none applied).
     """
 
     params: RunParams
@@ -150,6 +154,7 @@ class Run:
     lcp_state: LCPState
     outputs: Outputs
     setup_s: float = 0.0
+    C_residual: np.ndarray | None = None
     _executed: bool = field(default=False, repr=False)
 
     @property
@@ -305,12 +310,12 @@ def prepare_run(
     duration: float,
     dt: float = 1e-4,
     engine: str = "recursive",
-    tread: str = "winkler",
+    tread: str = "auto",
     tread_modulus: float = DEFAULT_TREAD_MODULUS,
     tread_thickness: float = DEFAULT_TREAD_THICKNESS,
     k_winkler: float | None = None,
     nu: float = 0.5,
-    residual: np.ndarray | None = None,
+    residual: np.ndarray | str | None = "auto",
     deflection: float | None = None,
     load: float | None = None,
     history: int | None = None,
@@ -368,17 +373,27 @@ def prepare_run(
         xi0 = default_xi0(road, grid)
     check_road_covers(road, grid, V, duration, float(xi0))
 
+    # ---- compliances (docs/residual.md): the structure's static compliance C_st and its
+    # per-step compliance C_s both carry the residual flexibility C_res of the truncated
+    # modes (quasi-static: node_disp includes it); the tread layer C_tread is in series.
+    Cres = resolve_residual(residual, system)
+    if tread == "auto" and k_winkler is not None:
+        tread = "winkler"  # an explicit Winkler modulus asks for the layer
+    tread, tread_thickness = resolve_tread(
+        tread, tread_thickness, Cres is not None, system.tread_thickness_m
+    )
     Ct = tread_compliance(
         grid,
         tread,
         modulus=tread_modulus,
-        thickness=tread_thickness,
+        thickness=tread_thickness if tread_thickness > 0 else DEFAULT_TREAD_THICKNESS,
         k_winkler=k_winkler,
         nu=nu,
-        residual=residual,
     )
     h0 = road_heights(road, grid, np.array([0.0]), V, xi0)[0]
     Cst = static_compliance(system)
+    if Cres is not None:
+        Cst = Cst + Cres
     f_s, road_z, sinfo = static_contact(
         system,
         Ct,
@@ -395,7 +410,10 @@ def prepare_run(
 
     E, c0, c1 = foh_coefficients(system.poles, dt)
     L, R = system.L, system.R
-    Cs = np.ascontiguousarray(2.0 * np.real((L * c1) @ R))
+    Cs = 2.0 * np.real((L * c1) @ R)
+    if Cres is not None:
+        Cs = Cs + Cres
+    Cs = np.ascontiguousarray(Cs)
     C = np.ascontiguousarray(Cs + Ct)
     if np.any(np.diag(C) <= 0):
         raise ValueError(
@@ -471,9 +489,13 @@ def prepare_run(
         tread=tread,
         tread_modulus_Pa=float(tread_modulus),
         tread_thickness_m=float(tread_thickness),
-        k_winkler_N_m3=float(tread_modulus / tread_thickness if k_winkler is None else k_winkler),
+        k_winkler_N_m3=float(
+            k_winkler
+            if k_winkler is not None
+            else (tread_modulus / tread_thickness if tread_thickness > 0 else 0.0)
+        ),
         nu=float(nu),
-        residual_flexibility=residual is not None,
+        residual_flexibility=Cres is not None,
         deflection_m=None if deflection is None else float(deflection),
         load_N=None if load is None else float(load),
         road_z_m=float(road_z),
@@ -505,6 +527,7 @@ def prepare_run(
         lcp_state=lcp_state,
         outputs=outputs,
         setup_s=time.perf_counter() - t_start,
+        C_residual=Cres,
     )
 
 

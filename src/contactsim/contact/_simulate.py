@@ -41,12 +41,12 @@ def simulate(
     duration: float,
     dt: float = 1e-4,
     engine: str = "recursive",
-    tread: str = "winkler",
+    tread: str = "auto",
     tread_modulus: float = DEFAULT_TREAD_MODULUS,
     tread_thickness: float = DEFAULT_TREAD_THICKNESS,
     k_winkler: float | None = None,
     nu: float = 0.5,
-    residual: np.ndarray | None = None,
+    residual: np.ndarray | str | None = "auto",
     deflection: float | None = None,
     load: float | None = None,
     history: int | None = None,
@@ -80,16 +80,22 @@ def simulate(
         convolution of the force history with Eq. (26) evaluated on demand. ``table``:
         convolution with a precomputed Green's function table. With the full history the
         three agree to round-off.
-    tread : {"winkler", "halfspace", "layer", "none"}
-        Local tread compliance (:mod:`contactsim.contact._tread`).
+    tread : {"auto", "winkler", "halfspace", "layer", "none"}
+        Local tread compliance (:mod:`contactsim.contact._tread`). ``"auto"`` (default):
+        a Winkler layer, of only the tread thickness the model does not mesh when a
+        residual flexibility is applied (none for the FE tyres, whose 10 mm tread is
+        meshed: no rubber counted twice; docs/residual.md).
     tread_modulus, tread_thickness : float
         Tread rubber modulus (Pa, default 5 MPa) and thickness (m, default 8 mm).
     k_winkler : float, optional
         Winkler modulus (N/m^3), default ``tread_modulus / tread_thickness`` = 6.25e8.
     nu : float
         Poisson's ratio of the half-space / layer tread.
-    residual : (nc, nc) array, optional
-        Residual static flexibility of the truncated modes on the contact nodes, m/N.
+    residual : "auto", "off", None or (nc, nc) array
+        Residual static flexibility of the truncated modes on the contact nodes, m/N,
+        added to the structure's compliance. ``"auto"`` (default): the model's own
+        (the shipped FE and the ring tyres carry one; none otherwise); ``"off"``/None:
+        none (the behaviour before 0.2); an array: that one.
     deflection, load : float, optional
         For an unloaded basis: press it onto the road by ``deflection`` (m, beyond first
         touch at t = 0) or to a static ``load`` (N).

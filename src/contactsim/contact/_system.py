@@ -39,6 +39,11 @@ class ContactSystem:
     u_offset : (nc,) array, optional
         Constant vertical displacement of the contact nodes added to the gap, m (the steady
         convective response, :mod:`contactsim.contact._convective`).
+    residual : (nc, nc) array, optional
+        The model's residual flexibility of the truncated modes at the contact nodes, m/N
+        (``residual="auto"`` of :func:`contactsim.contact.prepare_run` uses it).
+    tread_thickness_m : float, optional
+        Thickness of the tread rubber the model's structure already holds (meshed), m.
     """
 
     poles: np.ndarray
@@ -51,6 +56,8 @@ class ContactSystem:
     provenance: str = ""
     info: dict = field(default_factory=dict)
     u_offset: np.ndarray | None = None
+    residual: np.ndarray | None = None
+    tread_thickness_m: float | None = None
 
     def __post_init__(self) -> None:
         self.poles = check_poles(self.poles, what=f"tyre {self.name!r}")
@@ -151,6 +158,8 @@ def contact_system(
             spin=float(tyre.spin),
             name=str(getattr(model, "name", "")),
             provenance=str(getattr(model, "provenance", "")),
+            residual=getattr(model, "residual_flexibility", None),
+            tread_thickness_m=getattr(model, "tread_thickness_m", None),
         )
     rolling = _import_rolling()
     from ..basis import ModalBasis
@@ -170,23 +179,6 @@ def contact_system(
 
 
 def _convective_system(tyre, speed_kmh, **tyre_kw) -> ContactSystem:
-    from ..basis import ModalBasis
-    from ._convective import steady_convective_displacement
+    from ._convective import convective_system
 
-    if isinstance(tyre, str):
-        from .._models import resolve_model as resolve
-
-        tyre = resolve(tyre)
-    if not isinstance(tyre, ModalBasis):
-        raise ValueError(
-            "steady_convective=True needs the ModalBasis (nodes, nodes_ref, mass, lines), "
-            f"not a {type(tyre).__name__}: pass the basis or its spec"
-        )
-    if speed_kmh is None:
-        raise ValueError("speed_kmh (km/h) is required to roll a basis")
-    rolling = _import_rolling()
-    model = rolling.RollingModel.from_basis(tyre, nodes="contact")
-    rt = rolling.RollingTyre.from_speed(model, speed_kmh, **tyre_kw)
-    system = contact_system(rt)
-    system.u_offset = steady_convective_displacement(tyre, rt, system.grid.node_ids)
-    return system
+    return convective_system(tyre, speed_kmh, contact_system, _import_rolling(), **tyre_kw)

@@ -17,11 +17,19 @@ so contact needs a local compliance ``C_tread`` in series (CONVENTIONS section 5
   half-space displacement at depth under a uniformly loaded rectangle. For nu = 0 and a
   patch much wider than h it tends to the Winkler layer ``h / E``.
 - ``"none"``: no tread (only sensible with a ``residual`` compliance or a stiff test).
+- ``"auto"`` (the default of ``simulate``): ``"winkler"``, except that with a residual
+  flexibility applied the layer models only the tread rubber the basis does not: a model
+  whose structure meshes ``tread_thickness_m`` of tread (the FE tyres: 10 mm) gets a
+  Winkler layer of the unmodelled thickness ``tread_thickness - tread_thickness_m``, i.e.
+  none at the default 8 mm (:func:`resolve_tread`; docs/residual.md gives the numbers).
 
 ``residual``: an (nc, nc) residual static flexibility ``K^-1 - Phi diag(1/omega^2) Phi^T``
-of the truncated modes on the contact nodes (m/N), added to the tread compliance. The
-built-in bases carry no stiffness matrix K, so this is a hook for bases that have one: it
-is the consistent choice for an FE basis whose tread is meshed (no Winkler layer then).
+of the truncated modes on the contact nodes (m/N). The FE and ring tyres compute it at
+build time and their models carry it (``RollingModel.residual_flexibility``);
+``simulate(residual="auto")`` adds it to the structure's compliance
+(:func:`resolve_residual`). ``tread_compliance(residual=...)`` still adds an explicit one
+to the tread compliance (the contact run keeps it with the structure instead, so that
+``node_disp`` includes it).
 """
 
 from __future__ import annotations
@@ -32,6 +40,8 @@ from numpy.typing import ArrayLike
 from .._config import DEFAULT_TREAD_MODULUS, DEFAULT_TREAD_THICKNESS
 
 __all__ = [
+    "resolve_residual",
+    "resolve_tread",
     "winkler_compliance",
     "halfspace_compliance",
     "layer_compliance",
@@ -41,6 +51,62 @@ __all__ = [
 ]
 
 TREADS = ("winkler", "halfspace", "layer", "none")
+#: ``residual=`` values that switch the residual flexibility off
+RESIDUAL_OFF = (None, "off", "none")
+
+
+def resolve_residual(residual: np.ndarray | str | None, system: ContactSystem) -> np.ndarray | None:  # noqa: F821
+    """The residual flexibility a run adds, (nc, nc) m/N, or None.
+
+    Parameters
+    ----------
+    residual : "auto", "off", None or (nc, nc) array
+        ``"auto"``: the model's own (``system.residual``; None when the model has none);
+        ``"off"``/``None``: none; an array: that one (m/N, contact-node order).
+    system : ContactSystem
+        The tyre at its speed.
+    """
+    if isinstance(residual, str):
+        if residual == "auto":
+            residual = system.residual
+        elif residual in RESIDUAL_OFF:
+            return None
+        else:
+            raise ValueError(f"residual must be 'auto', 'off', None or an array, got {residual!r}")
+    if residual is None:
+        return None
+    nc = system.grid.nc
+    R = np.asarray(residual, dtype=float)
+    if R.shape != (nc, nc) or not np.all(np.isfinite(R)):
+        raise ValueError(
+            f"residual flexibility must be a finite ({nc}, {nc}) matrix (m/N) on the "
+            f"contact nodes, got {R.shape}"
+        )
+    return np.ascontiguousarray(R)
+
+
+def resolve_tread(
+    tread: str,
+    thickness: float,
+    residual_applied: bool,
+    meshed_thickness: float | None,
+) -> tuple[str, float]:
+    """The tread model and layer thickness (m) a run uses.
+
+    ``"auto"`` is ``"winkler"`` of ``thickness``, except with a residual flexibility on a
+    model whose structure meshes ``meshed_thickness`` (m) of tread: then the layer models
+    only the unmodelled ``thickness - meshed_thickness``, and is ``"none"`` when the mesh
+    holds all of it (no rubber counted twice). Any other name is returned unchanged.
+    """
+    if tread != "auto":
+        return tread, thickness
+    meshed = float(meshed_thickness or 0.0)
+    if not residual_applied or meshed <= 0.0:
+        return "winkler", thickness
+    rest = float(thickness) - meshed
+    if rest <= 1e-12 * max(1.0, abs(thickness)):
+        return "none", 0.0
+    return "winkler", rest
 
 
 def winkler_compliance(area: np.ndarray, k_w: float) -> np.ndarray:
@@ -181,7 +247,9 @@ def tread_compliance(
         Residual static flexibility of the truncated modes, m/N, added on top.
     """
     if tread not in TREADS:
-        raise ValueError(f"unknown tread model {tread!r}: use one of {', '.join(TREADS)}")
+        raise ValueError(
+            f"unknown tread model {tread!r}: use one of {', '.join(TREADS)} (or 'auto' in simulate)"
+        )
     nc = grid.nc
     if tread == "winkler":
         kw = modulus / thickness if k_winkler is None else float(k_winkler)

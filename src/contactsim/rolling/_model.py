@@ -16,7 +16,7 @@ from ..basis import BasisError, ModalBasis
 from ..numerics import fornberg_weights
 from ._operators import rolling_operators
 
-__all__ = ["RollingModel"]
+__all__ = ["RollingModel", "convective_loads"]
 
 _ARRAYS = (
     "omega",
@@ -32,8 +32,15 @@ _ARRAYS = (
     "contact_area",
     "static_force",
     "section",
+    "residual_flexibility",
+    "convective_loads",
 )
-_SCALARS = ("road_z", "rolling_radius", "load_N", "pressure_Pa", "name", "provenance")
+_SCALARS = (
+    "road_z", "rolling_radius", "load_N", "pressure_Pa", "tread_thickness_m", "name",
+    "provenance",
+)  # fmt: skip
+#: optional datasets stored in single precision (docs/residual.md: relative error ~6e-8)
+_FLOAT32 = ("residual_flexibility",)
 #: Datasets a model file must hold (the fields without a default).
 _REQUIRED = (
     "omega", "G1", "S2", "E", "node_ids", "phi", "positions", "positions_ref", "theta_ref",
@@ -74,6 +81,18 @@ class RollingModel:
         Rolling radius used to convert speed to spin, m.
     load_N, pressure_Pa : float or None
         Static load, N, and inflation pressure, Pa.
+    residual_flexibility : (nc, nc) ndarray or None
+        Static compliance of the truncated modes at the contact nodes, vertical, m/N
+        (``K^-1[c, c] - Phi_c diag(1/omega^2) Phi_c^T``, symmetric, positive
+        semi-definite; ``contact_nodes`` order). Stored in single precision.
+    convective_loads : (3, N) ndarray or None
+        Modal projections of the static deformation ``U0 = positions - positions_ref``
+        of every basis node: rows ``Phi^T M dU0/dTheta`` (kg^1/2 m/rad),
+        ``Phi^T M d2U0/dTheta2`` (kg^1/2 m/rad^2) and ``Phi^T M (e_y x U0)`` (kg^1/2 m),
+        the exact data of the steady convective load (:mod:`contactsim.contact`,
+        ``steady_convective=True``) without the full basis.
+    tread_thickness_m : float or None
+        Thickness of the tread rubber the basis' structure models (meshed tread), m.
     name, provenance : str
     diagnostics : dict
         Operator diagnostics (symmetry defects, resolved modes, route, stencil).
@@ -96,6 +115,9 @@ class RollingModel:
     rolling_radius: float = 0.3
     load_N: float | None = None
     pressure_Pa: float | None = None
+    residual_flexibility: np.ndarray | None = None
+    convective_loads: np.ndarray | None = None
+    tread_thickness_m: float | None = None
     name: str = ""
     provenance: str = ""
     diagnostics: dict = field(default_factory=dict)
@@ -114,6 +136,17 @@ class RollingModel:
         missing = [int(i) for i in self.contact_nodes if int(i) not in self._rows]
         if missing:
             raise BasisError(f"contact nodes {missing[:5]} have no Phi rows in the model")
+        nc = self.contact_nodes.size
+        for key, shape in (("residual_flexibility", (nc, nc)), ("convective_loads", (3, N))):
+            v = getattr(self, key)
+            if v is None:
+                continue
+            v = np.ascontiguousarray(v, dtype=float)
+            if v.shape != shape or not np.all(np.isfinite(v)):
+                raise BasisError(f"{key} must be a finite {shape} array, got {v.shape}")
+            setattr(self, key, v)
+        if self.tread_thickness_m is not None:
+            self.tread_thickness_m = float(self.tread_thickness_m)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -164,6 +197,7 @@ class RollingModel:
         if rolling_radius is None:
             rolling_radius = basis.rolling_radius_m or _default_rolling_radius(basis)
         sf = basis.static_force[ids] if basis.static_force is not None else None
+        res = basis.residual_flexibility
         return cls(
             omega=basis.omega.copy(),
             G1=ops["G1"],
@@ -182,6 +216,9 @@ class RollingModel:
             rolling_radius=float(rolling_radius),
             load_N=basis.load_N,
             pressure_Pa=basis.pressure_Pa,
+            residual_flexibility=None if res is None else res.copy(),
+            convective_loads=convective_loads(basis, stencil),
+            tread_thickness_m=basis.tread_thickness_m,
             name=basis.name,
             provenance=basis.provenance,
             diagnostics=ops["diagnostics"],
@@ -248,7 +285,7 @@ class RollingModel:
                 if v is not None:
                     f.create_dataset(
                         key,
-                        data=np.asarray(v),
+                        data=np.asarray(v, np.float32 if key in _FLOAT32 else None),
                         compression="gzip",
                         compression_opts=4,
                         shuffle=True,
@@ -292,6 +329,9 @@ class RollingModel:
                         f"{path} holds a {kind or 'unknown object'!s:.40}, not a RollingModel"
                     )
                 kw: dict[str, Any] = {k: f[k][()] for k in _ARRAYS if k in f}
+                for k in _FLOAT32:
+                    if k in kw:
+                        kw[k] = np.asarray(kw[k], dtype=float)
                 for k in _SCALARS:
                     if k in f.attrs:
                         v = f.attrs[k]
@@ -312,6 +352,40 @@ class RollingModel:
             raise BasisError(
                 f"cannot read rolling model {str(path)!r}: {text}; expected {expected}"
             ) from None
+
+
+def convective_loads(basis: ModalBasis, stencil: int = 7) -> np.ndarray:
+    """Modal projections of a basis' static deformation, the data of the steady convective
+    load (CONVENTIONS 5, :mod:`contactsim.contact`).
+
+    With ``U0 = nodes - nodes_ref`` and ``' = d/dTheta`` along the circumferential lines
+    (the operators' finite differences), the rows are ``Phi^T M U0'`` (kg^1/2 m/rad),
+    ``Phi^T M U0''`` (kg^1/2 m/rad^2) and ``Phi^T M (e_y x U0)`` (kg^1/2 m): the load
+    ``q0 = -(Omega^2 row1 + Omega D_mod (row0 [- row2 with relative damping]))`` is linear
+    in them, so a reduced model that stores them gives the full-basis answer exactly.
+
+    Parameters
+    ----------
+    basis : ModalBasis
+        The full basis (all nodes, mass).
+    stencil : int
+        Finite-difference stencil along the lines.
+
+    Returns
+    -------
+    (3, N) ndarray
+        Zeros for a basis without static deformation.
+    """
+    from ._operators import circumferential_derivatives, cross_ey
+
+    U0 = np.asarray(basis.nodes, float) - np.asarray(basis.nodes_ref, float)
+    if not np.any(U0):
+        return np.zeros((3, basis.n_modes))
+    d1, d2, _ = circumferential_derivatives(basis, U0, stencil)
+    M = basis.mass_matrix()
+    phi = basis.modes.reshape(3 * basis.n_nodes, basis.n_modes)
+    rows = [phi.T @ (M @ v.reshape(-1)) for v in (d1, d2, cross_ey(U0))]
+    return np.vstack(rows)
 
 
 def _jsonable(d):

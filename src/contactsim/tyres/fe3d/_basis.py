@@ -13,12 +13,13 @@ import json
 import numpy as np
 
 from ...basis import ModalBasis, node_angles
+from .._residual import residual_flexibility, residual_summary
 from ._analysis import patch_size
 from ._geometry import TyreMesh
 from ._modal import ModalResult
 from ._static import FE3DBuild
 
-__all__ = ["PAPER_NODE_ANGLES_DEG", "build_info", "fe3d_basis"]
+__all__ = ["PAPER_NODE_ANGLES_DEG", "build_info", "fe3d_basis", "linear_vertical_stiffness"]
 
 #: Paper Fig. 5: node 1 contact centre, node 2 at 0.038 m axial offset, nodes 3/4 at
 #: -10.4 / +10.4 deg (unloaded configuration); (theta_deg, y_m).
@@ -105,6 +106,7 @@ def fe3d_basis(
     load_N: float,
     pressure_Pa: float,
     provenance: dict,
+    tread_thickness_m: float | None = None,
 ) -> ModalBasis:
     """The tyre's modal basis, linearised about the static state with the loaded nodes on
     the road.
@@ -122,6 +124,8 @@ def fe3d_basis(
     provenance : dict
         Builder, versions, parameters, section and materials; the paper/extra node ids and
         the DOF count are added.
+    tread_thickness_m : float, optional
+        Thickness of the meshed tread rubber, m (the basis' ``tread_thickness_m``).
 
     Returns
     -------
@@ -152,6 +156,9 @@ def fe3d_basis(
         }
     )
     fz = None if build.static_force is None else build.static_force
+    residual = None
+    if modal.compliance is not None:
+        residual = residual_flexibility(modal.compliance, modal.modes[cn, 2, :], modal.omega)
     basis = ModalBasis(
         nodes=nodes,
         omega=modal.omega,
@@ -167,6 +174,8 @@ def fe3d_basis(
         load_N=load_N,
         pressure_Pa=pressure_Pa,
         rolling_radius_m=r_roll,
+        residual_flexibility=residual,
+        tread_thickness_m=tread_thickness_m,
         name=f"fe3d {load_N:g} N {pressure_Pa / 1e3:g} kPa",
         provenance=json.dumps(prov, sort_keys=True),
         mass_rtol=1e-8,
@@ -233,6 +242,43 @@ def build_info(basis: ModalBasis, build: FE3DBuild, modal: ModalResult, seconds:
         info["n_contact_nodes_active"] = int(np.count_nonzero(fz > 1e-6 * basis.load_N))
         info["road_z_m"] = float(build.road_z)
         info["load_curve_mm_N"] = [[float(d * 1e3), float(F)] for d, F in build.load_curve]
+    if basis.residual_flexibility is not None:
+        info["residual_flexibility"] = residual_summary(
+            basis.residual_flexibility, modal.compliance
+        )
+        if build.static_force is not None:
+            info["vertical_stiffness_linear_N_per_mm"] = linear_vertical_stiffness(
+                modal.compliance, basis.contact_nodes, build.static_force
+            )
     info["paper_nodes"] = basis.paper_nodes
     info["extra_nodes"] = basis.extra_nodes
     return info
+
+
+def linear_vertical_stiffness(
+    compliance: np.ndarray, contact_nodes: np.ndarray, static_force: np.ndarray
+) -> float:
+    """Vertical stiffness of the linearised tyre on its static patch, N/mm.
+
+    The nodes in contact in the static state (``static_force[:, 2] > 0``) move up together
+    by one unit, frictionless (x, y free), the patch held: ``1^T S_aa^-1 1`` with ``S_aa``
+    the static compliance ``K^-1`` of the tangent (the one the modes come from) at those
+    nodes' vertical DOFs.
+
+    Parameters
+    ----------
+    compliance : (nc, nc) array
+        ``K^-1`` at the contact nodes' vertical DOFs, m/N.
+    contact_nodes : (nc,) int array
+        Their node ids.
+    static_force : (n, 3) array
+        Static road force on every node, N.
+
+    Returns
+    -------
+    float
+        Stiffness, N/mm.
+    """
+    act = np.flatnonzero(static_force[np.asarray(contact_nodes), 2] > 0)
+    S = np.asarray(compliance)[np.ix_(act, act)]
+    return float(np.sum(np.linalg.solve(S, np.ones(act.size))) / 1e3)

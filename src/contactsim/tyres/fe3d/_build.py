@@ -172,7 +172,8 @@ def build_fe3d(
             if checkpoint is not None:
                 save_static(Path(checkpoint), build, model, signature)
         t_eig = time.perf_counter()
-        modal = eigen(model, n_modes, max_frequency_hz, bar)
+        cdofs = 3 * np.asarray(build.contact_nodes, dtype=np.int64) + 2
+        modal = eigen(model, n_modes, max_frequency_hz, bar, compliance_dofs=cdofs)
         build.seconds["eigen"] = time.perf_counter() - t_eig
     finally:
         bar.close()
@@ -199,9 +200,12 @@ def build_fe3d(
         "procedure": "inflate (follower pressure), load on a rigid frictionless plane "
         "(secant force control), remove contact, static contact forces as dead loads, "
         "K_T (solids + pressure stiffness) and consistent M at the deformed state, rim "
-        "fixed, symmetrised, eigsh shift-invert",
+        "fixed, symmetrised, eigsh shift-invert; residual flexibility K^-1 - Phi diag(1/omega^2) "
+        "Phi^T at the contact nodes (vertical) from one factorisation of that K",
     }
-    basis = fe3d_basis(tm, build, modal, load_N, pressure_Pa, prov)
+    basis = fe3d_basis(
+        tm, build, modal, load_N, pressure_Pa, prov, tread_thickness_m=section.tread_thickness
+    )
     if not return_info:
         return basis
     return basis, build_info(basis, build, modal, time.perf_counter() - t_start)

@@ -13,7 +13,7 @@ from collections.abc import Callable
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["SlowSolverWarning", "factorize", "spsolve"]
+__all__ = ["SlowSolverWarning", "factorize", "solve_columns", "spsolve"]
 
 
 class SlowSolverWarning(UserWarning):
@@ -99,3 +99,27 @@ def factorize(
         return None
 
     return solve, free
+
+
+def solve_columns(A: sp.spmatrix, B: np.ndarray) -> np.ndarray:
+    """Solve ``A X = B`` for a sparse square ``A`` and many right-hand sides at once.
+
+    Parameters
+    ----------
+    A : (n, n) sparse matrix
+        System matrix (here a tangent stiffness, N/m).
+    B : (n, k) ndarray
+        Right-hand sides (here unit forces, N).
+
+    Returns
+    -------
+    (n, k) ndarray
+        The solutions (here displacements, m): one factorisation for all columns.
+    """
+    B = np.asarray(B, dtype=float)
+    pypardiso = _pypardiso()
+    if pypardiso is not None:
+        return np.asarray(pypardiso.spsolve(A.tocsr(), np.asfortranarray(B))).reshape(B.shape)
+    import scipy.sparse.linalg as spla
+
+    return spla.splu(A.tocsc()).solve(B)

@@ -18,7 +18,7 @@ from ._linalg import factorize
 from ._model import TyreModel
 from ._progress import Progress
 
-__all__ = ["ModalResult", "eigen"]
+__all__ = ["ModalResult", "eigen", "tangent_compliance", "tangent_stiffness"]
 
 
 class ModalResult(NamedTuple):
@@ -36,6 +36,9 @@ class ModalResult(NamedTuple):
         ``||K - K^T|| / ||K||`` (Frobenius) of the tangent before symmetrisation.
     n_solves : int
         Shift-invert solves ARPACK asked for.
+    compliance : (k, k) ndarray or None
+        Static compliance ``K^-1`` of the same (symmetrised, rim-fixed) tangent at the
+        DOFs asked for by ``compliance_dofs``, m/N (None when none were asked for).
     """
 
     omega: np.ndarray
@@ -43,6 +46,7 @@ class ModalResult(NamedTuple):
     mass: sp.csr_matrix
     asymmetry: float
     n_solves: int
+    compliance: np.ndarray | None = None
 
 
 def eigen(
@@ -50,6 +54,7 @@ def eigen(
     n_modes: int | None,
     max_frequency_hz: float,
     progress: Progress,
+    compliance_dofs: np.ndarray | None = None,
 ) -> ModalResult:
     """Lowest eigenpairs of the linearised tyre about the current state, contact removed.
 
@@ -64,6 +69,11 @@ def eigen(
         Cut-off when ``n_modes`` is None, Hz.
     progress : Progress
         Stage reporting (solve count every 50 solves).
+    compliance_dofs : (k,) int array, optional
+        Global DOF numbers (``3 node + component``) at which the static compliance
+        ``K^-1`` of the tangent the modes come from is returned (one more factorisation,
+        of ``K``: :func:`tangent_compliance`); the residual flexibility of the truncated
+        modes is that minus their modal part.
 
     Returns
     -------
@@ -83,7 +93,7 @@ def eigen(
     K = K.tocsr()[keep][:, keep]
     M = M_all[keep][:, keep]
     asym = float(spla.norm(K - K.T) / spla.norm(K))
-    K = ((K + K.T) * 0.5).tocsr()
+    K = ((K + K.T) * 0.5).tocsr()  # the same as tangent_stiffness(model)
     M = ((M + M.T) * 0.5).tocsr()
     progress.stage("assembly")
     sigma = -((2 * np.pi * 5.0) ** 2)
@@ -125,5 +135,59 @@ def eigen(
     modes[keep] = vecs
     free()
     progress.stage("eigen solve")
+    comp = None
+    if compliance_dofs is not None:
+        comp = tangent_compliance(K, keep, compliance_dofs)
     Mfull = M_all[: 3 * n, : 3 * n]
-    return ModalResult(np.sqrt(vals), modes.reshape(n, 3, -1), Mfull, asym, count[0])
+    return ModalResult(np.sqrt(vals), modes.reshape(n, 3, -1), Mfull, asym, count[0], comp)
+
+
+def tangent_stiffness(model: TyreModel) -> tuple[sp.csr_matrix, np.ndarray]:
+    """The tangent the modal solve uses: solids + follower pressure at the current state,
+    contact excluded, rim DOFs removed, symmetrised.
+
+    Parameters
+    ----------
+    model : TyreModel
+        The model in its static state.
+
+    Returns
+    -------
+    K : (nf, nf) csr_matrix
+        Tangent stiffness on the kept DOFs, N/m.
+    keep : (nf,) int array
+        Their global DOF numbers (``3 node + component``, tyre points only).
+    """
+    _, K = model.assemble(matrix=True, items=[*model.solids, model.pressure])
+    keep = model.free[model.free < 3 * model.n]
+    K = K.tocsr()[keep][:, keep]
+    return ((K + K.T) * 0.5).tocsr(), keep
+
+
+def tangent_compliance(K: sp.spmatrix, keep: np.ndarray, dofs: np.ndarray) -> np.ndarray:
+    """Static compliance ``K^-1[dofs, dofs]`` of a rim-fixed tangent, m/N (symmetric part).
+
+    Parameters
+    ----------
+    K : (nf, nf) sparse matrix
+        Symmetric tangent stiffness on the kept DOFs, N/m.
+    keep : (nf,) int array
+        Global DOF number of each row of ``K``.
+    dofs : (k,) int array
+        Global DOF numbers wanted (each must be kept, i.e. not on the rim).
+
+    Returns
+    -------
+    (k, k) ndarray
+        ``K^-1`` restricted to ``dofs``, symmetrised, m/N: one factorisation, k solves.
+    """
+    from ._linalg import solve_columns
+
+    dofs = np.asarray(dofs, dtype=np.int64)
+    pos = np.searchsorted(keep, dofs)
+    if np.any(pos >= keep.size) or np.any(keep[np.minimum(pos, keep.size - 1)] != dofs):
+        raise ValueError("compliance DOFs must be free DOFs of the tyre (not on the rim)")
+    B = np.zeros((keep.size, dofs.size))
+    B[pos, np.arange(dofs.size)] = 1.0
+    X = solve_columns(K.tocsr(), B)[pos]
+    return 0.5 * (X + X.T)

@@ -5,7 +5,14 @@ builders; :func:`contactsim.resolve_model` looks them up.
 """
 
 from ...basis import ModalBasis
-from ._linear import DEFAULT_CONTACT_HALF_ANGLE, build_ring, condensed_modes, ring_angles
+from ._linear import (
+    DEFAULT_CONTACT_HALF_ANGLE,
+    build_ring,
+    condensed_modes,
+    condensed_stiffness,
+    ring_angles,
+    ring_residual,
+)
 from ._loaded import DEFAULT_LOADED_REFINE, RingLoadError, build_loaded_ring
 from ._params import RingParams
 from ._reference import harmonic_frequencies, harmonic_stiffness, inextensible_frequency
@@ -18,6 +25,8 @@ __all__ = [
     "DEFAULT_LOADED_REFINE",
     "ring_angles",
     "condensed_modes",
+    "condensed_stiffness",
+    "ring_residual",
     "DEFAULT_CONTACT_HALF_ANGLE",
     "inextensible_frequency",
     "harmonic_frequencies",

@@ -13,7 +13,14 @@ from ...basis import ModalBasis
 from ._corot import CorotRing
 from ._params import RingParams
 
-__all__ = ["ring_angles", "build_ring", "condensed_modes", "DEFAULT_CONTACT_HALF_ANGLE"]
+__all__ = [
+    "condensed_stiffness",
+    "ring_residual",
+    "ring_angles",
+    "build_ring",
+    "condensed_modes",
+    "DEFAULT_CONTACT_HALF_ANGLE",
+]
 
 #: Half-angle of the potential contact zone about the bottom, rad (+-15 deg).
 DEFAULT_CONTACT_HALF_ANGLE = float(np.radians(15.0))
@@ -68,6 +75,58 @@ def ring_angles(n_elements: int, contact_refine: tuple[float, float] | None = No
     return np.sort(np.mod(th + np.pi, 2 * np.pi) - np.pi)
 
 
+def condensed_stiffness(K: sp.spmatrix, n: int) -> np.ndarray:
+    """Rotations condensed out of a ring stiffness: the (2n, 2n) translational stiffness
+    (x, z node-major), N/m, symmetrised.
+
+    Parameters
+    ----------
+    K : (3n, 3n) sparse
+        Stiffness, node-major (x, z, psi).
+    n : int
+        Number of nodes.
+    """
+    K = sp.csr_matrix(K)
+    t = np.sort(np.concatenate([3 * np.arange(n), 3 * np.arange(n) + 1]))
+    rot = 3 * np.arange(n) + 2
+    Ktt = K[t][:, t].toarray()
+    Ktr = K[t][:, rot]
+    Krr = sp.csc_matrix(K[rot][:, rot])
+    X = spla.splu(Krr).solve(Ktr.T.toarray())
+    Kc = Ktt - Ktr @ X
+    return 0.5 * (Kc + Kc.T)
+
+
+def ring_residual(
+    K: sp.spmatrix, n: int, contact_nodes: np.ndarray, omega: np.ndarray, phi: np.ndarray
+) -> np.ndarray:
+    """Residual flexibility of the kept ring modes at the contact nodes, vertical, m/N.
+
+    ``Kc^-1[c, c] - Phi_c diag(1/omega^2) Phi_c^T`` with ``Kc`` the condensed stiffness the
+    modes come from (:func:`condensed_stiffness`); zero to round-off when every mode is
+    kept (docs/residual.md).
+
+    Parameters
+    ----------
+    K : (3n, 3n) sparse
+        Stiffness the modes were computed from, node-major (x, z, psi), N/m.
+    n : int
+        Number of nodes.
+    contact_nodes : (nc,) int array
+        Contact node ids.
+    omega : (N,) array
+        Kept angular eigenfrequencies, rad/s.
+    phi : (2n, N) array
+        Kept mass-normalised modes (x, z node-major), kg^-1/2.
+    """
+    from .._residual import residual_flexibility
+
+    cz = 2 * np.asarray(contact_nodes, dtype=np.int64) + 1
+    Kc = condensed_stiffness(K, n)
+    S = np.linalg.solve(Kc, np.eye(2 * n)[:, cz])[cz]
+    return residual_flexibility(0.5 * (S + S.T), phi[cz], omega)
+
+
 def condensed_modes(
     K: sp.spmatrix,
     mass: np.ndarray,
@@ -92,15 +151,7 @@ def condensed_modes(
     omega : (N,) rad/s, ascending; phi : (2n, N) mass-normalised (x, z node-major).
     """
     n = mass.size
-    K = sp.csr_matrix(K)
-    t = np.sort(np.concatenate([3 * np.arange(n), 3 * np.arange(n) + 1]))
-    rot = 3 * np.arange(n) + 2
-    Ktt = K[t][:, t].toarray()
-    Ktr = K[t][:, rot]
-    Krr = sp.csc_matrix(K[rot][:, rot])
-    X = spla.splu(Krr).solve(Ktr.T.toarray())
-    Kc = Ktt - Ktr @ X
-    Kc = 0.5 * (Kc + Kc.T)
+    Kc = condensed_stiffness(K, n)
     dinv = 1.0 / np.sqrt(np.repeat(mass, 2))
     A = dinv[:, None] * Kc * dinv[None, :]
     nd = 2 * n
@@ -209,7 +260,8 @@ def build_ring(
         ``omega`` rad/s, ``modes`` (n, 3, N) mass-normalised with the lumped ``mass``
         (kg per node), ``section`` zeros (one line), ``contact_nodes``, ``contact_area``
         (tributary arc length x tread width, m^2), ``rolling_radius_m`` = a,
-        ``pressure_Pa``, ``load_N`` = 0, ``road_z`` = -a (touching).
+        ``pressure_Pa``, ``load_N`` = 0, ``road_z`` = -a (touching),
+        ``residual_flexibility`` of the dropped modes at the contact nodes (m/N).
     """
     p = RingParams() if params is None else params
     if not isinstance(p, RingParams):
@@ -217,10 +269,12 @@ def build_ring(
     theta = ring_angles(n_elements, contact_refine)
     ring = CorotRing(theta, p)
     q0 = np.zeros(ring.ndof)
-    omega, phi = condensed_modes(ring.tangent(q0), ring.mass, n_modes, max_frequency_hz)
+    K0 = ring.tangent(q0)
+    omega, phi = condensed_modes(K0, ring.mass, n_modes, max_frequency_hz)
     n = theta.size
     nodes = np.column_stack([ring.X[:, 0], np.zeros(n), ring.X[:, 1]])
     cn = _contact_selection(theta, contact_half_angle)
+    residual = ring_residual(K0, n, cn, omega, phi)
     return ModalBasis(
         nodes=nodes,
         omega=omega,
@@ -236,6 +290,7 @@ def build_ring(
         load_N=0.0,
         pressure_Pa=p.pressure,
         rolling_radius_m=p.radius,
+        residual_flexibility=residual,
         name=name,
         provenance=_provenance(
             "build_ring",

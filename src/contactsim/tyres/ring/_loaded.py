@@ -32,6 +32,7 @@ from ._linear import (
     _modes3,
     condensed_modes,
     ring_angles,
+    ring_residual,
 )
 from ._params import RingParams
 
@@ -261,7 +262,8 @@ def build_loaded_ring(
     n = ring.n
     static_force = np.zeros((n, 3))
     static_force[active, 2] = lam
-    omega, phi = condensed_modes(ring.tangent(q), ring.mass, n_modes, max_frequency_hz)
+    Kq = ring.tangent(q)
+    omega, phi = condensed_modes(Kq, ring.mass, n_modes, max_frequency_hz)
 
     # tangent vertical stiffness: d(deflection)/dF of the converged constrained problem
     if active.size:
@@ -274,6 +276,7 @@ def build_loaded_ring(
         k_tan, patch = float("nan"), 0.0
     deflection = d + p.radius
     cn = _contact_selection(theta, contact_half_angle)
+    residual = ring_residual(Kq, n, cn, omega, phi)
     outside = np.setdiff1d(active, cn)
     if outside.size:
         reach = np.degrees(np.max(np.abs(theta[active])))
@@ -335,6 +338,7 @@ def build_loaded_ring(
         load_N=load,
         pressure_Pa=p.pressure,
         rolling_radius_m=r_roll,
+        residual_flexibility=residual,
         name=name,
         provenance=json.dumps(prov, sort_keys=True),
         mass_rtol=1e-10,
