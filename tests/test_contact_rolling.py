@@ -63,7 +63,9 @@ def test_loaded_ring_sinusoid_matches_receptance(ring_loaded):
     w = 2 * np.pi * f_exc
     # the roads' sinusoid: amp sin(2 pi xi / wl) = Im(amp exp(i k xi))
     hhat = -1j * amp * np.exp(1j * 2 * np.pi * (g.xy[A, 0] + r.params["xi0"]) / lam)
-    Ct = tread_compliance(g)[np.ix_(A, A)]
+    # the tread layer and the model's residual flexibility (on by default: a constant,
+    # quasi-static compliance added to the loop's transfer function; docs/residual.md)
+    Ct = tread_compliance(g)[np.ix_(A, A)] + system.residual[np.ix_(A, A)]
     s, L, R = system.poles, system.L, system.R
     E, c0, c1 = foh_coefficients(s, dt)
     b = c0 + c1 * E

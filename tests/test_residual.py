@@ -201,3 +201,27 @@ def test_shipped_fe3d_quasi_static_amplitude_matches_its_stiffness():
     assert r.run_params.residual_flexibility and r.run_params.tread == "none"
     amp = 0.5 * np.ptp(r.total_force)
     assert amp == pytest.approx(k * 1e-3, rel=0.03), (amp, k * 1e-3)
+
+
+@pytest.mark.parametrize("flag", ["auto", "off"])
+def test_cli_residual_flag(tmp_path, flag):
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from contactsim.results import SimulationResult
+
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    env = dict(os.environ, PYTHONPATH=src + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    out = tmp_path / "run.h5"
+    p = subprocess.run(
+        [sys.executable, "-m", "contactsim", "simulate", "--tyre", "builtin:ring-loaded",
+         "--road", "flat", "--speed-kmh", "30", "--duration", "0.001", "--residual", flag,
+         "--out", str(out), "--no-rrd", "--no-progress", "--json"],
+        capture_output=True, text=True, env=env, timeout=300,
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    r = SimulationResult.load(out)
+    assert bool(r.params["residual_flexibility"]) is (flag == "auto")
+    assert r.params["tread"] == "winkler"  # the ring has no meshed tread
