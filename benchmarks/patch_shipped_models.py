@@ -160,10 +160,12 @@ def main() -> None:
                 np.sum(np.linalg.solve(Sa, np.ones(act.size))) / 1e3
             )
         U0 = model.positions - model.positions_ref
+        new = {"residual_flexibility": R32}
         if basis is None:
             if np.any(U0):
-                raise RuntimeError(f"{name} has a static deformation: rebuild its basis")
-            loads = np.zeros((3, model.n_modes))
+                print(f"{name}: static deformation and no rebuilt basis: residual only")
+            else:
+                new["convective_loads"] = np.zeros((3, model.n_modes))
         else:
             ids = model.node_ids
             rep["max_position_difference_m"] = float(
@@ -181,11 +183,11 @@ def main() -> None:
                 rep[f"{key}_rel_error_after_alignment"] = _rel(
                     Q.T @ ops[key] @ Q, getattr(model, key)
                 )
-            loads = convective_loads(basis, 7) @ Q
+            new["convective_loads"] = convective_loads(basis, 7) @ Q
         rep.update(
             add_to_file(
                 path,
-                {"residual_flexibility": R32, "convective_loads": loads},
+                new,
                 {"tread_thickness_m": float(TyreSection().tread_thickness)},
             )
         )
