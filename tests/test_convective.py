@@ -126,8 +126,11 @@ def test_steady_convective_on_the_shipped_models(spec):
     model = resolve_model(spec)
     assert model.convective_loads is not None
     x = {}
+    press = {} if model.is_loaded else {"load": 2750.0}
     for v in (60.0, 100.0):
-        r = simulate(model, "flat", speed_kmh=v, duration=5e-4, dt=1e-4, steady_convective=True)
+        r = simulate(
+            model, "flat", speed_kmh=v, duration=5e-4, dt=1e-4, steady_convective=True, **press
+        )
         x[v] = r.centroid[-1, 0]
         assert np.ptp(r.total_force) < 1e-6 * r.total_force[0], "steady: no transient"
     if model.is_loaded:
