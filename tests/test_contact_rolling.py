@@ -64,7 +64,9 @@ def test_loaded_ring_sinusoid_matches_receptance(ring_loaded):
     w = 2 * np.pi * f_exc
     # the roads' sinusoid: amp sin(2 pi xi / wl) = Im(amp exp(i k xi))
     hhat = -1j * amp * np.exp(1j * 2 * np.pi * (g.xy[A, 0] + r.params["xi0"]) / lam)
-    Ct = tread_compliance(g)[np.ix_(A, A)]
+    # the tread layer and the model's residual flexibility (on by default: a constant,
+    # quasi-static compliance added to the loop's transfer function; docs/residual.md)
+    Ct = tread_compliance(g)[np.ix_(A, A)] + system.residual[np.ix_(A, A)]
     s, L, R = system.poles, system.L, system.R
     E, c0, c1 = foh_coefficients(s, dt)
     b = c0 + c1 * E
@@ -130,9 +132,11 @@ def test_steady_convective_option(ring_loaded):
     np.testing.assert_allclose(r0.node_force[-1], r0.f0, rtol=0, atol=1e-9 * r0.f0.max())
     from contactsim.rolling import RollingModel
 
-    with pytest.raises(ValueError, match="needs the ModalBasis"):
+    bare = RollingModel.from_basis(ring_loaded, nodes="contact")
+    bare.convective_loads = None  # a model without the data (tests/test_convective.py)
+    with pytest.raises(ValueError, match="needs a ModalBasis"):
         simulate(
-            RollingModel.from_basis(ring_loaded, nodes="contact"),
+            bare,
             flat(),
             speed_kmh=50.0,
             duration=0.001,

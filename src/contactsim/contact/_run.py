@@ -44,7 +44,7 @@ from ._stability import check_time_step, history_report
 from ._start import STARTS, PreHistory, road_rates, rolling_start
 from ._static import _road_for_load, _static_solve, static_compliance, static_contact
 from ._system import ContactSystem, contact_system
-from ._tread import tread_compliance
+from ._tread import resolve_residual, resolve_tread, tread_compliance
 
 __all__ = ["ENGINES", "TABLE_MEMORY_LIMIT", "ContactSolveError", "Run", "prepare_run"]
 
@@ -116,9 +116,10 @@ class Run:
     road : object
         The road (``height(xi, y)`` in m).
     C_tread : (nc, nc) array
-        Tread compliance, m/N.
+        Tread compliance, m/N (the layer only).
     C_static : (nc, nc) array
-        Steady-rolling static compliance of the structure, m/N.
+        Steady-rolling static compliance of the structure, m/N (with the residual
+        flexibility when one is applied).
     f_static : (nc,) array
         Static contact forces on the road at t = 0, N.
     u_static : (nc,) array
@@ -133,7 +134,7 @@ class Run:
     gap : Gap
         Gap and displacement terms of the kernels.
     lcp : LCPArgs
-        The per-step LCP (``C = C_s + C_tread``, solver, tolerance, cap).
+        The per-step LCP (``C = C_s + C_res + C_tread``, solver, tolerance, cap).
     lcp_state : LCPState
         Warm start and cache of the LCP solver (updated by :meth:`execute`).
     outputs : Outputs
@@ -149,6 +150,9 @@ class Run:
         The time-step check (:mod:`._stability`).
     notes : list of str
         Warnings of the set-up (e.g. a short ``history``), for a CLI to print.
+    C_residual : (nc, nc) array or None
+        Residual flexibility of the truncated modes added to ``C_static`` and to the
+        per-step ``C_s``, m/N (None: none applied).
     """
 
     params: RunParams
@@ -170,6 +174,7 @@ class Run:
     prehistory: PreHistory | None = None
     stability: Any = None
     notes: list = field(default_factory=list)
+    C_residual: np.ndarray | None = None
     _executed: bool = field(default=False, repr=False)
 
     @property
@@ -380,12 +385,12 @@ def prepare_run(
     duration: float,
     dt: float = 1e-4,
     engine: str = "recursive",
-    tread: str = "winkler",
+    tread: str = "auto",
     tread_modulus: float = DEFAULT_TREAD_MODULUS,
     tread_thickness: float = DEFAULT_TREAD_THICKNESS,
     k_winkler: float | None = None,
     nu: float = 0.5,
-    residual: np.ndarray | None = None,
+    residual: np.ndarray | str | None = "auto",
     deflection: float | None = None,
     load: float | None = None,
     history: int | None = None,
@@ -491,17 +496,27 @@ def prepare_run(
         xi0 = default_xi0(road, grid)
     check_road_covers(road, grid, V, duration, float(xi0))
 
+    # ---- compliances (docs/residual.md): the structure's static compliance C_st and its
+    # per-step compliance C_s both carry the residual flexibility C_res of the truncated
+    # modes (quasi-static: node_disp includes it); the tread layer C_tread is in series.
+    Cres = resolve_residual(residual, system)
+    if tread == "auto" and k_winkler is not None:
+        tread = "winkler"  # an explicit Winkler modulus asks for the layer
+    tread, tread_thickness = resolve_tread(
+        tread, tread_thickness, Cres is not None, system.tread_thickness_m
+    )
     Ct = tread_compliance(
         grid,
         tread,
         modulus=tread_modulus,
-        thickness=tread_thickness,
+        thickness=tread_thickness if tread_thickness > 0 else DEFAULT_TREAD_THICKNESS,
         k_winkler=k_winkler,
         nu=nu,
-        residual=residual,
     )
     h0 = road_heights(road, grid, np.array([0.0]), V, xi0)[0]
     Cst = static_compliance(system)
+    if Cres is not None:
+        Cst = Cst + Cres
     if axle is None:
         axle = "suspension" if system.rim is not None else "fixed"
     if axle == "suspension" and system.rim is None:
@@ -571,7 +586,10 @@ def prepare_run(
 
     E, c0, c1 = foh_coefficients(system.poles, dt)
     L, R = system.L, system.R
-    Cs = np.ascontiguousarray(2.0 * np.real((L * c1) @ R))
+    Cs = 2.0 * np.real((L * c1) @ R)
+    if Cres is not None:
+        Cs = Cs + Cres
+    Cs = np.ascontiguousarray(Cs)
     C = np.ascontiguousarray(Cs + Ct)
     if np.any(np.diag(C) <= 0):
         raise ValueError(
@@ -580,8 +598,10 @@ def prepare_run(
             "tread model or a residual flexibility"
         )
     # -- time-step stability (issue 10, _stability.py): the step map's spectral radius --
+    # everything in C beyond the modal part 2 Re(L c1 R): the tread and the residual
+    C_extra = Ct if Cres is None else Ct + Cres
     stab = check_time_step(
-        system, C - Cs, float(dt), f_s > 0, allow_unstable_dt=bool(allow_unstable_dt)
+        system, C_extra, float(dt), f_s > 0, allow_unstable_dt=bool(allow_unstable_dt)
     )
     code, method_name = lcp_method_code(lcp, C)
     max_iter = lcp_max_iter or (2 * nc + 50 if code == K.BPP else 100 * nc + 1000)
@@ -667,9 +687,13 @@ def prepare_run(
         tread=tread,
         tread_modulus_Pa=float(tread_modulus),
         tread_thickness_m=float(tread_thickness),
-        k_winkler_N_m3=float(tread_modulus / tread_thickness if k_winkler is None else k_winkler),
+        k_winkler_N_m3=float(
+            k_winkler
+            if k_winkler is not None
+            else (tread_modulus / tread_thickness if tread_thickness > 0 else 0.0)
+        ),
         nu=float(nu),
-        residual_flexibility=residual is not None,
+        residual_flexibility=Cres is not None,
         deflection_m=None if deflection is None else float(deflection),
         load_N=None if load_N is None else float(load_N),
         road_z_m=float(road_z),
@@ -713,6 +737,7 @@ def prepare_run(
         prehistory=prehistory,
         stability=stab,
         notes=notes,
+        C_residual=Cres,
     )
 
 
