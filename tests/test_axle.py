@@ -29,6 +29,9 @@ def ring_tyre():
         basis,
         contact_nodes=basis.contact_nodes[keep],
         contact_area=basis.contact_area[keep],
+        residual_flexibility=None
+        if basis.residual_flexibility is None
+        else basis.residual_flexibility[np.ix_(keep, keep)],
     )
     model = RollingModel.from_basis(basis, nodes="contact")
     return basis, model, RollingTyre.from_speed(model, 20.0)
@@ -103,7 +106,9 @@ def test_free_rim_reference(ring_tyre):
     _, _, tyre = ring_tyre
     system = contact_system(tyre)
     susp = Suspension()
+    # the reference below models the modes and the tread springs only: no residual
     kw = dict(duration=0.12, dt=5e-5, engine=engine, lcp="bpp", axle="suspension", load=2750.0)
+    kw["residual"] = "off"
     road = "sine:amp=0.2mm,wl=0.4m"
     run = prepare_run(system, road, **kw)
     heights = np.vstack(

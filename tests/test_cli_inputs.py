@@ -34,7 +34,8 @@ def named_flags(text: str) -> set[str]:
 
 
 def assert_one_line_error(rc, err, argv, *needles):
-    lines = err.strip().splitlines()
+    # set-up phase lines ("contactsim eigen: loading tyre ... ...") are progress, not errors
+    lines = [ln for ln in err.strip().splitlines() if not ln.rstrip().endswith(" ...")]
     assert rc == 2, err
     assert len(lines) == 1 and ": error: " in lines[0], err
     assert "Traceback" not in err

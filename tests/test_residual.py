@@ -96,13 +96,17 @@ def test_ring_loaded_static_tangent_is_its_kkt_stiffness(ring_loaded_info):
     the truncated modes alone are stiffer."""
     basis, info = ring_loaded_info
     k_ring = info["vertical_stiffness_N_per_mm"] * 1e3
-    kw = dict(speed_kmh=V_KMH, duration=1e-3, dt=1e-4, tread="none")
+    kw = dict(speed_kmh=V_KMH, duration=1e-3, dt=1e-4, tread="none", **_axle_fixed())
     run = prepare_run(basis, "flat", **kw)
     assert _static_tangent(run) == pytest.approx(k_ring, rel=1e-3)
     # the modes alone (patch held; their static LCP has no tread to regularise it)
     act = np.flatnonzero(run.grid.f0 > 0)
+    # (compared by the compliance under a uniform patch force, 1^T C 1: the modal part on
+    # the patch is smooth, so inverting it alone is ill-conditioned)
     S = (run.C_static - run.C_residual)[np.ix_(act, act)]
-    assert np.sum(np.linalg.solve(S, np.ones(act.size))) > 1.01 * k_ring
+    full = run.C_static[np.ix_(act, act)]
+    one = np.ones(act.size)
+    assert one @ S @ one < (one @ full @ one) / 1.01, "the truncated modes alone are stiffer"
 
 
 def test_ring_loaded_quasi_static_amplitude(ring_loaded_info):

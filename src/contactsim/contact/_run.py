@@ -580,6 +580,8 @@ def prepare_run(
             info=system.info,
             u_offset=system.u_offset,
             rim=system.rim,
+            residual=system.residual,
+            tread_thickness_m=system.tread_thickness_m,
         )
         m = system.poles.size
         w_s = float(-2.0 * np.real((lw / system.poles) @ (system.R @ df_s)))

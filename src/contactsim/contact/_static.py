@@ -102,6 +102,22 @@ def _road_for_load(Cfull, z, f0, h0, load, first_touch, lcp, tol, max_iter):
         sol = _static_solve(Cfull, z - road_z, h0, f0, lcp, tol, max_iter)
         return float(sol.f.sum()) - load
 
+    a = first_touch
+    fa = excess(a)
+    if fa == 0.0:
+        return float(a)
+    if fa > 0.0:
+        # a loaded basis already carries load at first touch (f0 > 0 there, and the load
+        # asked may be the static load itself, hit to round-off): bracket from below, where
+        # the road drops away and the force goes to 0
+        d = 1e-6
+        for _ in range(60):
+            if excess(first_touch - d) < 0:
+                break
+            d *= 2.0
+        else:  # pragma: no cover - the force vanishes once the road has dropped away
+            raise ValueError(f"cannot bracket a load of {load} N below first touch")
+        return float(brentq(excess, first_touch - d, first_touch, xtol=1e-15, rtol=1e-14))
     d = 1e-4
     for _ in range(60):
         if excess(first_touch + d) > 0:

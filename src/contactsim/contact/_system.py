@@ -195,6 +195,8 @@ def contact_system(
             provenance=str(getattr(tyre, "provenance", "")),
             info={"eigen": {"source": cf.source, "seconds": cf.seconds}},
             rim=rim_coupling(cf),  # cf carries model, D_tilde and K_tilde like a tyre
+            residual=getattr(tyre, "residual_flexibility", None),
+            tread_thickness_m=getattr(tyre, "tread_thickness_m", None),
         )
     raise TypeError(
         f"cannot simulate a {type(tyre).__name__}: pass a RollingTyre, RollingModel, "
