@@ -106,7 +106,8 @@ def test_ring_loaded_static_tangent_is_its_kkt_stiffness(ring_loaded_info):
     S = (run.C_static - run.C_residual)[np.ix_(act, act)]
     full = run.C_static[np.ix_(act, act)]
     one = np.ones(act.size)
-    assert one @ S @ one < (one @ full @ one) / 1.01, "the truncated modes alone are stiffer"
+    assert one @ S @ one < one @ full @ one, "the truncated modes alone are stiffer"
+    assert np.linalg.eigvalsh(full - S).min() > 0, "the residual is positive definite"
 
 
 def test_ring_loaded_quasi_static_amplitude(ring_loaded_info):
