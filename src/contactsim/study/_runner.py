@@ -36,9 +36,11 @@ def truncate_modes(
         return tyre, 0
     if k == 0:
         raise ValueError(f"no mode of {_name(tyre)} is below {max_frequency_hz} Hz")
+    extra = _truncated_extras(tyre, k)
     if hasattr(tyre, "G1"):
         out = dataclasses.replace(
             tyre,
+            **extra,
             omega=tyre.omega[:k],
             G1=tyre.G1[:k, :k],
             S2=tyre.S2[:k, :k],
@@ -52,8 +54,28 @@ def truncate_modes(
             },
         )
     else:
-        out = dataclasses.replace(tyre, omega=tyre.omega[:k], modes=tyre.modes[:, :, :k])
+        out = dataclasses.replace(tyre, **extra, omega=tyre.omega[:k], modes=tyre.modes[:, :, :k])
     return out, f.size - k
+
+
+def _truncated_extras(tyre, k: int) -> dict:
+    """The per-mode optional data cut to the first ``k`` modes; the residual flexibility
+    takes the dropped modes' static compliance ``Phi_c diag(1/omega^2) Phi_c^T`` (m/N), so
+    the truncated tyre's static contact stiffness is unchanged."""
+    out = {}
+    if getattr(tyre, "convective_loads", None) is not None:
+        out["convective_loads"] = np.asarray(tyre.convective_loads)[:, :k]
+    if getattr(tyre, "rim_participation", None) is not None:
+        out["rim_participation"] = np.asarray(tyre.rim_participation)[:k]
+    res = getattr(tyre, "residual_flexibility", None)
+    if res is not None:
+        if hasattr(tyre, "G1"):
+            phi_c = np.asarray(tyre.phi)[tyre.contact_index, 2, k:]
+        else:
+            phi_c = np.asarray(tyre.modes)[tyre.contact_nodes, 2, k:]
+        w = np.asarray(tyre.omega)[k:]
+        out["residual_flexibility"] = np.asarray(res) + (phi_c / w**2) @ phi_c.T
+    return out
 
 
 def _resolve(spec):
