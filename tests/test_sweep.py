@@ -57,8 +57,9 @@ def threads():
         yield client
 
 
-def assert_same_store(a, b, skip=TIMING_VARIABLES):
-    """Every variable of ``a`` and ``b`` (but wall times) bit-identical, NaN equal."""
+def assert_same_store(a, b, skip=TIMING_VARIABLES, rtol=0.0):
+    """Every variable of ``a`` and ``b`` (but wall times) equal, NaN equal: bit-identical
+    by default; ``rtol`` for floats computed in different process layouts."""
     assert set(a.data_vars) == set(b.data_vars)
     assert a.attrs == b.attrs
     for name in a.data_vars:
@@ -66,7 +67,10 @@ def assert_same_store(a, b, skip=TIMING_VARIABLES):
             continue
         x, y = a[name].values, b[name].values
         if x.dtype.kind == "f":
-            assert np.array_equal(x, y, equal_nan=True), name
+            if rtol:
+                np.testing.assert_allclose(x, y, rtol=rtol, atol=0, equal_nan=True, err_msg=name)
+            else:
+                assert np.array_equal(x, y, equal_nan=True), name
         else:
             assert (x == y).all(), name
 
@@ -348,8 +352,10 @@ def test_process_cluster_on_loopback_matches_threads(threads):
         assert socks and all(a.startswith("127.0.0.1:") for a in socks), socks
         ds = run_sweep(spec, client=client)
     assert (ds["status"].values == STATUS["done"]).all()
-    # BLAS on one thread in both: bit for bit
-    assert_same_store(ds, ref)
+    # the same numbers from worker processes as from threads; not bit for bit: a fresh CI
+    # clone beside two busy processes differed in the last bits of the band levels (the
+    # restart test, same layout both times, stays bit for bit)
+    assert_same_store(ds, ref, rtol=1e-9)
 
 
 def test_module_is_callable_and_a_module():
