@@ -33,7 +33,14 @@ import numpy as np
 from . import _kernels as K
 from ._kernel_args import LCPArgs, LCPState, new_counters
 
-__all__ = ["solve_lcp", "LCPResult", "LCPError", "is_diagonally_dominant", "lcp_method_code"]
+__all__ = [
+    "solve_lcp",
+    "LCPResult",
+    "LCPError",
+    "is_diagonally_dominant",
+    "lcp_method_code",
+    "lcp_groups",
+]
 
 
 class LCPError(RuntimeError):
@@ -89,6 +96,49 @@ def lcp_method_code(method: str, C: np.ndarray) -> tuple[int, str]:
     raise ValueError(f"unknown LCP method {method!r}: use 'auto', 'bpp' or 'pgs'")
 
 
+def lcp_groups(
+    C: np.ndarray, code: int, tol: float, max_iter: int | None, f: np.ndarray
+) -> tuple[LCPArgs, LCPState]:
+    """The kernels' LCP argument groups for ``C f + q >= 0`` warm-started at ``f``.
+
+    Parameters
+    ----------
+    C : (n, n) array
+        The LCP matrix (compliance, m/N), C-contiguous.
+    code : int
+        Solver code of :func:`lcp_method_code`.
+    tol : float
+        Relative tolerance.
+    max_iter : int or None
+        Iteration cap; None gives ``2 n + 50`` for pivoting, ``100 n + 1000`` otherwise.
+    f : (n,) array
+        Warm start (N, >= 0); the state holds it, and it is updated in place by the solver.
+
+    Returns
+    -------
+    (LCPArgs, LCPState)
+    """
+    n = f.size
+    if max_iter is None:
+        max_iter = 2 * n + 50 if code == K.BPP else 100 * n + 1000
+    args = LCPArgs(
+        C=C,
+        cdiag=np.ascontiguousarray(np.diag(C)),
+        method=code,
+        tol=float(tol),
+        max_iter=int(max_iter),
+    )
+    state = LCPState(
+        f=f,
+        w=np.empty(n),
+        act=f > 0,
+        cidx=np.zeros(n, np.int64),
+        cinv=np.zeros((n, n)),
+        counters=new_counters(),
+    )
+    return args, state
+
+
 def solve_lcp(
     C: np.ndarray,
     q: np.ndarray,
@@ -134,27 +184,11 @@ def solve_lcp(
     if np.any(np.diag(C) <= 0):
         raise ValueError("C must have a positive diagonal (a P-matrix); check the compliance")
     code, name = lcp_method_code(method, C)
-    if max_iter is None:
-        max_iter = 2 * n + 50 if code == K.BPP else 100 * n + 1000
     f = np.zeros(n) if f_init is None else np.array(f_init, dtype=float).ravel()
     if f.shape != (n,):
         raise ValueError(f"f_init must have shape ({n},), got {f.shape}")
-    f = np.maximum(f, 0.0)
-    ls = LCPState(
-        f=f,
-        w=np.empty(n),
-        act=f > 0,
-        cidx=np.zeros(n, np.int64),
-        cinv=np.zeros((n, n)),
-        counters=new_counters(),
-    )
-    args = LCPArgs(
-        C=C,
-        cdiag=np.ascontiguousarray(np.diag(C)),
-        method=code,
-        tol=float(tol),
-        max_iter=int(max_iter),
-    )
+    args, ls = lcp_groups(C, code, tol, max_iter, np.maximum(f, 0.0))
+    max_iter = args.max_iter
     it, res = K._lcp(args, q, ls)
     if it < 0 and raise_on_failure:
         raise LCPError(
@@ -162,4 +196,4 @@ def solve_lcp(
             f"{res:.3e} > tol {tol:g} x max|q| = {tol * max(np.max(np.abs(q)), 1e-300):.3e}; "
             "raise the iteration cap, loosen the tolerance, or use method='bpp'"
         )
-    return LCPResult(f=f, w=ls.w, iterations=int(it), residual=float(res), method=name)
+    return LCPResult(f=ls.f, w=ls.w, iterations=int(it), residual=float(res), method=name)

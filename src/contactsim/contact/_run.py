@@ -37,9 +37,8 @@ from ._kernel_args import (
     RecursiveState,
     TableState,
     fixed_axle,
-    new_counters,
 )
-from ._lcp import lcp_method_code
+from ._lcp import lcp_groups, lcp_method_code
 from ._stability import check_time_step, history_report
 from ._start import STARTS, PreHistory, road_rates, rolling_start
 from ._static import _road_for_load, _static_solve, static_compliance, static_contact
@@ -606,7 +605,6 @@ def prepare_run(
         system, C_extra, float(dt), f_s > 0, allow_unstable_dt=bool(allow_unstable_dt)
     )
     code, method_name = lcp_method_code(lcp, C)
-    max_iter = lcp_max_iter or (2 * nc + 50 if code == K.BPP else 100 * nc + 1000)
     u_off = np.zeros(nc) if system.u_offset is None else system.u_offset
 
     hist_len = nsteps if history is None else int(history)
@@ -638,22 +636,8 @@ def prepare_run(
     )
     outputs.F[0], outputs.U[0] = f_s, (u_s + w_s if rs is None else rs.u)
     outputs.RES[0], outputs.IT[0] = sinfo["residual"], sinfo["iterations"]
-    f = f_s.copy()
-    lcp_state = LCPState(
-        f=f,
-        w=np.empty(nc),
-        act=f > 0,
-        cidx=np.zeros(nc, np.int64),
-        cinv=np.zeros((nc, nc)),
-        counters=new_counters(),
-    )
-    lcp_args = LCPArgs(
-        C=C,
-        cdiag=np.ascontiguousarray(np.diag(C)),
-        method=code,
-        tol=float(lcp_tol),
-        max_iter=int(max_iter),
-    )
+    lcp_args, lcp_state = lcp_groups(C, code, lcp_tol, lcp_max_iter, f_s.copy())
+    max_iter = lcp_args.max_iter
     ctd = np.ascontiguousarray(np.diag(Ct))
     gap = Gap(
         b=np.ascontiguousarray(grid.z_static + u_off - road_z - w_s),
