@@ -35,8 +35,9 @@ PACKAGE = "contactsim"
 LAYERS: dict[str, tuple[str, frozenset[str]]] = {
     "_config": ("only", frozenset()),
     "_version": ("only", frozenset()),
+    "_io_errors": ("only", frozenset()),
     "numerics": ("only", frozenset({"_config"})),
-    "basis": ("only", frozenset({"_config"})),
+    "basis": ("only", frozenset({"_config", "_io_errors"})),
     "tyres": ("only", frozenset({"basis", "numerics", "_config", "_version"})),
     "importers": ("only", frozenset({"basis", "numerics", "_config", "_version"})),
     "rolling": (
@@ -68,13 +69,14 @@ LAYERS: dict[str, tuple[str, frozenset[str]]] = {
 
 #: areas holding numerics, and what they must never import (ARCHITECTURE.md)
 NUMERIC_AREAS = frozenset(
-    {"_config", "_version", "numerics", "basis", "tyres", "importers", "rolling", "contact"}
+    {"_config", "_version", "_io_errors", "numerics", "basis", "tyres", "importers"}
+    | {"rolling", "contact"}
     | {"roads", "_models"}
 )
 NUMERICS_NEVER_IMPORT = frozenset({"rerun", "matplotlib", "dask"})
 
 #: top-level private modules every area may import
-SHARED_PRIVATE = frozenset({"_config", "_version", "_models"})
+SHARED_PRIVATE = frozenset({"_config", "_version", "_models", "_io_errors"})
 
 #: (importer, imported) -> why the edge is allowed; it is dropped from every check
 EXCEPTIONS: dict[tuple[str, str], str] = {

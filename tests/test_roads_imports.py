@@ -87,11 +87,14 @@ def test_roads_modules_import_one_way():
 def test_roads_imports_nothing_above_or_private_elsewhere(path):
     """roads/ imports neither the top package nor other subpackages (ARCHITECTURE: it
     knows nothing of tyres or rotation, and nothing imports another package's private
-    module)."""
+    module). The one exception is the package's leaf list of unreadable-file errors,
+    shared with basis/ (``contactsim._io_errors``)."""
     bad = sorted(
         m
         for m in _imports(path, "contactsim.roads")
-        if m.split(".")[0] == "contactsim" and not m.startswith("contactsim.roads")
+        if m.split(".")[0] == "contactsim"
+        and not m.startswith("contactsim.roads")
+        and not m.startswith("contactsim._io_errors")
     )
     assert not bad, f"{path.name} imports {bad}"
 

@@ -5,10 +5,8 @@ Schema: CONVENTIONS section 2. SI units throughout (m, rad/s, kg, N).
 
 from __future__ import annotations
 
-import lzma
 import os
 import zipfile
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,6 +14,8 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike
+
+from .._io_errors import UNREADABLE_ERRORS
 
 __all__ = ["ModalBasis", "BasisError", "node_angles", "check_file_signature", "UNREADABLE_ERRORS"]
 
@@ -32,20 +32,6 @@ class BasisError(ValueError):
     """A modal basis is inconsistent; the message says what and how to fix it."""
 
 
-#: Exceptions of the file libraries that mean "this file is not what it claims to be".
-UNREADABLE_ERRORS = (
-    OSError,
-    RuntimeError,  # h5py on a corrupted internal structure
-    EOFError,
-    KeyError,
-    IndexError,
-    TypeError,
-    ValueError,
-    UnicodeError,
-    zipfile.BadZipFile,
-    lzma.LZMAError,
-    zlib.error,
-)
 _EXPECTED = (
     "a ModalBasis written by ModalBasis.save (HDF5 .h5/.hdf5 or .npz with nodes, omega, "
     "modes, mass, section)"

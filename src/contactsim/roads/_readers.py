@@ -21,17 +21,16 @@ from __future__ import annotations
 
 import io
 import json
-import lzma
 import math
 import re
 import warnings
 import zipfile
-import zlib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._io_errors import UNREADABLE_ERRORS as _UNREADABLE
 from ._road import Road
 from ._types import RoadError, RoadWarning
 
@@ -939,20 +938,6 @@ def _read_h5(path: Path, name: str, datum: str | None = None) -> Road:
 
 
 # --------------------------------------------------------------------------- dispatch
-#: Exceptions of the parsing libraries that mean "this file is not what it claims to be".
-_UNREADABLE = (
-    OSError,
-    RuntimeError,  # h5py on a corrupted internal structure
-    EOFError,
-    KeyError,
-    IndexError,
-    TypeError,
-    ValueError,
-    UnicodeError,
-    zipfile.BadZipFile,
-    lzma.LZMAError,
-    zlib.error,
-)
 
 
 def _one_line(text: str) -> str:
