@@ -83,6 +83,10 @@ class FFTLayer:
         iy = np.arange(-(self.ny - 1), self.ny) % self.shape_padded[1]
         kp[np.ix_(ix, iy)] = k
         self._khat = sfft.rfft2(kp, workers=self.workers)
+        # work arrays of apply_masked: the padded columns of the real one stay zero
+        self._rbuf = np.zeros((self.nx, self.shape_padded[1]))
+        self._cbuf = np.zeros(self._khat.shape, dtype=complex)
+        self._last_mask = None
 
     @property
     def diagonal(self) -> float:
@@ -102,6 +106,28 @@ class FFTLayer:
         A *= self._khat
         b = sfft.ifft(A, axis=0, workers=w, overwrite_x=True)[: self.nx]
         return sfft.irfft(b, n=Py, axis=1, workers=w)[:, : self.ny]
+
+    def apply_masked(self, v: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        """``(C p)[mask]`` (m) for the forces ``v`` (N) on the cells ``mask`` of the
+        (nx, ny) grid (zero elsewhere): :meth:`apply` without its temporaries (the
+        scatter, the zero-padded copies); the same sums.
+
+        Not re-entrant: the layer's work arrays are shared between calls.
+        """
+        Px, Py = self.shape_padded
+        nx, ny, w = self.nx, self.ny, self.workers
+        rb = self._rbuf
+        if mask is not self._last_mask:  # another cell set: clear the old one's values
+            rb[:] = 0.0
+            self._last_mask = mask
+        rb[:, :ny][mask] = v  # cells outside the mask and the padded columns stay zero
+        cb = self._cbuf
+        cb[:nx] = sfft.rfft(rb, axis=1, workers=w)
+        cb[nx:] = 0.0
+        A = sfft.fft(cb, axis=0, workers=w, overwrite_x=True)
+        A *= self._khat
+        b = sfft.ifft(A, axis=0, workers=w, overwrite_x=True)[:nx]
+        return sfft.irfft(b, n=Py, axis=1, workers=w)[:, :ny][mask]
 
     def dense(self) -> np.ndarray:
         """The dense (nx ny, nx ny) influence matrix in C order of the (nx, ny) grid, m/N

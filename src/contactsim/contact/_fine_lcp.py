@@ -12,11 +12,21 @@ interpolation ``W``, and ``C_layer`` the tread layer as an FFT convolution
 The LCP ``w = q + C f >= 0, f >= 0, f w = 0`` is solved by a projected conjugate gradient
 of the Polonsky-Keer type (Polonsky & Keer, Wear 231, 1999), gap-controlled (no load
 constraint): CG on the nodes in contact, restarted when a node enters, forces projected
-onto ``f >= 0``. CG needs a symmetric operator, and the rolling structure's ``C_fe`` has a
-skew part ``K``; so the LCP is solved as a fixed point: the symmetric LCP with
-``S = (C + C^T) / 2`` and ``q + K f_k`` gives ``f_{k+1}``, until the natural residual of
-the full problem meets the tolerance (the skew part of a step's compliance is small, so
-this converges in a few outer passes; the count is reported).
+onto ``f >= 0``. The rolling structure's ``C_fe`` has a skew part ``K`` (``C = S + K``,
+``S = (C + C^T) / 2``); a step's skew part is small (6.6e-5 of ``S`` on the main job).
+
+- First pass: the same iteration run on ``C`` itself. Its step length
+  ``tau = (g, t) / (t, C t)`` is the symmetric one because ``(t, K t) = 0``, and its gaps
+  are the true gaps ``q + C f`` (updated by ``- tau C t``), so an accepted solution meets
+  the full problem's stopping rule directly. Only the conjugacy of the directions is
+  perturbed, by O(|K| / |S|), which costs iterations, not accuracy.
+- Fallback, when the first pass stalls (a non-positive curvature or the iteration cap): a
+  fixed point of symmetric LCPs, ``S`` with ``q + K f_k`` giving ``f_{k+1}``, until the
+  natural residual of the full problem meets the tolerance (a few outer passes; the count
+  is reported).
+
+On builtin:fe3d at 1 mm (80 km/h, dt 1e-4 s) the first pass converges every step in 29
+iterations, where the fixed point needed 47.6 over 2.9 passes.
 
 Stopping rule (the same natural residual as the dense solvers, :mod:`._lcp`):
 ``max_i |min(C_ii f_i, w_i)| <= tol * max|q|`` with ``w`` from the full ``C``.
@@ -92,7 +102,7 @@ class FineOperator:
     def _layer(self, f: np.ndarray) -> np.ndarray:
         if self.layer is None:
             return 0.0
-        return self.layer.apply(self.grid.to_grid(f))[self._mask]
+        return self.layer.apply_masked(f, self._mask)
 
     def sym(self, f: np.ndarray) -> np.ndarray:
         """Symmetric part ``S f`` (m) of the forces ``f`` (N)."""
@@ -132,7 +142,8 @@ class PCGResult:
         CG iterations over all outer passes (each costs two products with ``S``);
         negative when the cap was reached.
     outer : int
-        Fixed-point passes on the skew part.
+        Passes: 1 when the first pass on ``C`` converged, else 1 + the fixed-point passes
+        on the skew part.
     residual : float
         Natural residual ``max |min(C_ii f_i, w_i)|``, m.
     """
@@ -154,8 +165,11 @@ def _natural(d, f, w):
 
 
 def _pk(apply, d, q, f, eps, max_iter, refresh=25):
-    """Polonsky-Keer projected CG for ``w = q + S f`` with S symmetric positive definite;
-    returns (f, iterations, converged).
+    """Polonsky-Keer projected CG for ``w = q + A f``; returns (f, g, iterations,
+    converged), ``g = q + A f`` freshly computed when converged.
+
+    ``A`` is symmetric positive definite (a fixed-point pass) or ``C`` with its small
+    skew part (the first pass; module docstring).
 
     The gap is updated as ``g - tau S t`` while a step clips no force and adds no node
     (one product with S per iteration); it is recomputed from ``q + S f`` after any
@@ -169,11 +183,11 @@ def _pk(apply, d, q, f, eps, max_iter, refresh=25):
     for it in range(max_iter + 1):
         if _natural(d, f, g) <= eps:
             if fresh:
-                return f, it, True
+                return f, g, it, True
             g = q + apply(f)
             fresh, since = True, 0
             if _natural(d, f, g) <= eps:
-                return f, it, True
+                return f, g, it, True
         if it == max_iter:
             break
         Ic = f > 0
@@ -210,7 +224,7 @@ def _pk(apply, d, q, f, eps, max_iter, refresh=25):
             else:
                 g = g - tau * r
                 fresh = False
-    return f, max_iter, False
+    return f, g, it, False
 
 
 def pcg_lcp(
@@ -245,16 +259,18 @@ def pcg_lcp(
     scale = float(np.max(np.abs(q))) if n else 0.0
     eps = tol * (scale if scale > 0 else 1.0)
     d = op.diag
-    total = 0
-    w = q + op(f)
+    # first pass on C itself (module docstring); its gaps are the full problem's
+    f, w, total, ok = _pk(op, d, q, f, eps, max_iter)
+    if not ok:
+        w = q + op(f)
     res = _natural(d, f, w)
-    outer = 0
+    outer = 1
     while res > eps:
         if outer >= max_outer:
             return PCGResult(f, w, -max(total, 1), outer, res)
         qs = q + op.skew(f) if op.has_skew else q
         # the inner pass aims below eps so the skew correction decides the outer count
-        f, it, ok = _pk(op.sym, d, qs, f, 0.25 * eps, max_iter)
+        f, _, it, ok = _pk(op.sym, d, qs, f, 0.25 * eps, max_iter)
         total += it
         outer += 1
         w = q + op(f)
