@@ -4,9 +4,9 @@ on the same grid, and the total force's spectrum against the grid spacing.
     python benchmarks/fine_grid.py --json                 # timing table as JSON
     python benchmarks/fine_grid.py --spectra out_dir      # force spectra 4/2/1 mm + figure
 
-Runs builtin:fe3d (600 modes) on sma-0-11 at 80 km/h, dt 1e-4, fixed axle, residual
-flexibility on, sub-node layer of the default thickness (docs/fine-grid.md). BLAS and
-FFT run single-threaded (set before numpy is imported).
+Runs builtin:fe3d (600 modes) on sma-0-11 at 80 km/h, dt 4.95e-5 s (simulate's dt auto),
+fixed axle, residual flexibility on, sub-node layer of the default thickness
+(docs/fine-grid.md). BLAS and FFT run single-threaded (set before numpy is imported).
 """
 
 from __future__ import annotations
@@ -27,10 +27,11 @@ import numpy as np  # noqa: E402
 TYRE, ROAD, SPEED = "builtin:fe3d", "sma-0-11", 80.0
 
 
-DT = [1e-4]
+#: simulate's dt auto at SPEED: min(1e-4 s, 1.1 mm / V) (the road moves 1.1 mm per step)
+DT = [min(1e-4, 1.1e-3 / (SPEED / 3.6))]
 
 
-def _run(grid_mm, solver, duration, tol):
+def _run(grid_mm, solver, duration, tol, precondition=False):
     from contactsim.contact._fine_run import simulate_fine
 
     return simulate_fine(
@@ -42,10 +43,11 @@ def _run(grid_mm, solver, duration, tol):
         grid_mm=grid_mm,
         solver=solver,
         lcp_tol=tol,
+        precondition=precondition,
     )
 
 
-def timing(grids, dense_grids, duration, tol):
+def timing(grids, dense_grids, duration, tol, compare_pre=False):
     """One row per grid: pcg always, dense where asked; max_rel_diff on the largest
     grid both ran (total force and per-node force, relative to the max)."""
     _run(4.0, "dense", 1e-4, tol)  # compile / load the dense kernel outside the timing
@@ -60,6 +62,7 @@ def timing(grids, dense_grids, duration, tol):
             "ms_per_step": round(r.params["ms_per_step"], 2),
             "lcp_iterations_mean": round(float(r.iterations[1:].mean()), 2),
             "setup_s": round(r.params["setup_s"], 2),
+            "dt_s": DT[0],
             "dense_ms_per_step": None,
         }
         if gm in dense_grids:
@@ -71,6 +74,14 @@ def timing(grids, dense_grids, duration, tol):
                     np.max(np.abs(r.total_force - d.total_force)) / np.max(d.total_force)
                 ),
             }
+        if compare_pre:
+            # the same run with the CG preconditioner, for its effect (same stopping rule)
+            u = _run(gm, "pcg", duration, tol, precondition=True)
+            row["ms_per_step_preconditioned"] = round(u.params["ms_per_step"], 2)
+            row["lcp_iterations_mean_preconditioned"] = round(float(u.iterations[1:].mean()), 2)
+            row["max_rel_diff_preconditioned"] = float(
+                np.max(np.abs(r.total_force - u.total_force)) / np.max(r.total_force)
+            )
         rows.append(row)
         print(json.dumps(row), file=sys.stderr, flush=True)
     return {"rows": rows, "max_rel_diff_vs_dense": diff, "lcp_tol": tol, "duration_s": duration}
@@ -143,7 +154,17 @@ def main(argv=None) -> int:
     ap.add_argument("--dense-grids", default="4,3", help="grids also run dense (<= 2k nodes)")
     ap.add_argument("--duration", type=float, default=0.003, help="simulated time, s")
     ap.add_argument("--tol", type=float, default=1e-8, help="LCP relative tolerance")
-    ap.add_argument("--dt", type=float, default=1e-4, help="time step, s (default 1e-4)")
+    ap.add_argument(
+        "--dt",
+        type=float,
+        default=DT[0],
+        help=f"time step, s (default {DT[0]:.3g}: simulate's dt auto at {SPEED:g} km/h)",
+    )
+    ap.add_argument(
+        "--compare-preconditioned",
+        action="store_true",
+        help="also run each grid with the CG preconditioner",
+    )
     ap.add_argument("--spectra", type=Path, default=None, help="write spectra to this dir")
     a = ap.parse_args(argv)
     grids = [float(v) for v in a.grids.split(",")]
@@ -152,7 +173,13 @@ def main(argv=None) -> int:
         print(json.dumps(spectra(grids, a.duration, a.spectra, a.tol), indent=1))
         return 0
     dense = [float(v) for v in a.dense_grids.split(",") if v]
-    res = timing(sorted(set(grids) | set(dense), reverse=True), dense, a.duration, a.tol)
+    res = timing(
+        sorted(set(grids) | set(dense), reverse=True),
+        dense,
+        a.duration,
+        a.tol,
+        a.compare_preconditioned,
+    )
     print(json.dumps(res, indent=1) if a.json else res)
     return 0
 

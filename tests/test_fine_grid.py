@@ -108,11 +108,62 @@ def test_matrix_free_lcp_matches_dense():
     assert np.max(np.abs(op(f) - C @ f)) <= 1e-12 * np.max(np.abs(C @ f))
     assert np.allclose(op.diag, np.diag(C), rtol=1e-12)
     q = 2e-4 * np.cos(fg.xy[:, 0] / 3e-3) * np.cos(fg.xy[:, 1] / 4e-3) - 5e-5
-    r = pcg_lcp(op, q, tol=1e-12)
     d = solve_lcp(C, q, method="bpp", tol=1e-12)
-    assert r.iterations > 0
     assert 0 < np.count_nonzero(d.f) < fg.n
-    assert np.max(np.abs(r.f - d.f)) <= 1e-6 * np.max(d.f)
+    its = {}
+    for pre in (True, False):
+        r = pcg_lcp(op, q, tol=1e-12, precondition=pre)
+        assert r.iterations > 0
+        assert np.max(np.abs(r.f - d.f)) <= 1e-6 * np.max(d.f)
+        its[pre] = r.iterations
+    # the preconditioner is there to cut the iterations: it must (here 2x or more)
+    assert its[True] < its[False]
+
+
+@pytest.mark.parametrize("scale", [1.0, 100.0])
+def test_preconditioner_is_symmetric_positive_definite(scale):
+    s = _system()
+    fg = fine_grid(s.grid, 4.0)
+    lay = FFTLayer(*fg.shape, fg.spacing, fg.spacing, 5e6, 0.5, 4e-3)
+    _, _, c1 = foh_coefficients(s.poles, 1e-4)
+    # scale 100: a structure far softer than the layer, as builtin:fe3d's (~80x under a
+    # smooth load); the Woodbury part handles it exactly
+    C_fe = scale * (2.0 * np.real((s.L * c1) @ s.R) + _residual(s.grid.nc))
+    op = FineOperator(fg, C_fe, lay)
+    P = op.preconditioner()
+    Pd = np.column_stack([P(e) for e in np.eye(fg.n)])
+    # float32 FFTs inside: symmetric to single precision, not to round-off
+    assert np.max(np.abs(Pd - Pd.T)) <= 1e-5 * np.max(np.abs(Pd))
+    assert np.linalg.eigvalsh(0.5 * (Pd + Pd.T)).min() > 0
+    C = op.dense()
+    S = 0.5 * (C + C.T)
+    lam = np.sort(np.linalg.eigvals(Pd @ S).real)
+    ec = np.linalg.eigvalsh(S)
+    # (here: 2.8 against 4.0 at scale 1, 1.2 against 7.8 at scale 100)
+    assert lam[-1] / lam[0] < ec[-1] / ec[0] / (3.0 if scale > 1 else 1.0)
+
+
+def test_shift_x_carries_a_linear_field_and_drops_what_leaves():
+    s = _system()
+    fg = fine_grid(s.grid, 4.0)
+    v = 3.0 * fg.xy[:, 0] - 2.0 * fg.xy[:, 1] + 1.0
+    np.testing.assert_array_equal(fg.shift_x(v, 0.0), v)
+    for cells in (1.3, -2.6, 0.5):
+        out = fg.to_grid(fg.shift_x(v, cells))
+        g = fg.to_grid(v)
+        nx = g.shape[0]
+        for i in range(nx):
+            src = i + cells
+            i0 = int(np.floor(src))
+            inside = 0 <= i0 and i0 + 1 < nx
+            for j in range(g.shape[1]):
+                if not fg.mask[i, j]:
+                    continue
+                if inside and fg.mask[i0, j] and fg.mask[i0 + 1, j]:
+                    want = 3.0 * (fg.x[i] + cells * fg.spacing) - 2.0 * fg.y[j] + 1.0
+                    assert abs(out[i, j] - want) <= 1e-12 * 10
+                elif not (0 <= i0 <= nx - 1 or 0 <= i0 + 1 <= nx - 1):
+                    assert out[i, j] == 0.0
 
 
 def test_time_run_fine_matches_dense():

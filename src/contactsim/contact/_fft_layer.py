@@ -83,9 +83,18 @@ class FFTLayer:
         iy = np.arange(-(self.ny - 1), self.ny) % self.shape_padded[1]
         kp[np.ix_(ix, iy)] = k
         self._khat = sfft.rfft2(kp, workers=self.workers)
-        # work arrays of apply_masked: the padded columns of the real one stay zero
-        self._rbuf = np.zeros((self.nx, self.shape_padded[1]))
-        self._cbuf = np.zeros(self._khat.shape, dtype=complex)
+        # the kernel is even in x and in y, so its transform is real (to round-off)
+        self._khat_re = np.ascontiguousarray(self._khat.real)
+        # work arrays of apply_masked per precision: (real, complex, symbol); the padded
+        # columns of the real one stay zero
+        self._work = {
+            single: (
+                np.zeros((self.nx, self.shape_padded[1]), np.float32 if single else float),
+                np.zeros(self._khat.shape, np.complex64 if single else complex),
+                self._khat_re.astype(np.float32 if single else float),
+            )
+            for single in (False, True)
+        }
         self._last_mask = None
 
     @property
@@ -107,27 +116,34 @@ class FFTLayer:
         b = sfft.ifft(A, axis=0, workers=w, overwrite_x=True)[: self.nx]
         return sfft.irfft(b, n=Py, axis=1, workers=w)[:, : self.ny]
 
-    def apply_masked(self, v: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    def apply_masked(self, v: np.ndarray, mask: np.ndarray, single: bool = False) -> np.ndarray:
         """``(C p)[mask]`` (m) for the forces ``v`` (N) on the cells ``mask`` of the
         (nx, ny) grid (zero elsewhere): :meth:`apply` without its temporaries (the
         scatter, the zero-padded copies); the same sums.
 
+        ``single=True`` transforms in single precision (relative error about 1e-7 of the
+        largest displacement; returned as float64), for products whose error the caller
+        corrects (the CG's search directions, :mod:`._fine_lcp`).
+
         Not re-entrant: the layer's work arrays are shared between calls.
         """
         Px, Py = self.shape_padded
-        nx, ny, w = self.nx, self.ny, self.workers
-        rb = self._rbuf
+        nx, w = self.nx, self.workers
         if mask is not self._last_mask:  # another cell set: clear the old one's values
-            rb[:] = 0.0
+            for rb, _, _ in self._work.values():
+                rb[:] = 0.0
             self._last_mask = mask
-        rb[:, :ny][mask] = v  # cells outside the mask and the padded columns stay zero
-        cb = self._cbuf
+            i, j = np.nonzero(mask)  # flat indices: 2.5x faster than the boolean mask
+            self._idx = i * Py + j
+        rb, cb, kh = self._work[bool(single)]
+        rb.reshape(-1)[self._idx] = v  # the rest (other cells, padded columns) stays 0
         cb[:nx] = sfft.rfft(rb, axis=1, workers=w)
         cb[nx:] = 0.0
         A = sfft.fft(cb, axis=0, workers=w, overwrite_x=True)
-        A *= self._khat
+        A *= kh
         b = sfft.ifft(A, axis=0, workers=w, overwrite_x=True)[:nx]
-        return sfft.irfft(b, n=Py, axis=1, workers=w)[:, :ny][mask]
+        out = sfft.irfft(b, n=Py, axis=1, workers=w).reshape(-1)[self._idx]
+        return out.astype(float) if single else out
 
     def dense(self) -> np.ndarray:
         """The dense (nx ny, nx ny) influence matrix in C order of the (nx, ny) grid, m/N

@@ -131,6 +131,32 @@ class FineGrid:
         g[self.mask] = v
         return g
 
+    def shift_x(self, v: np.ndarray, cells: float) -> np.ndarray:
+        """The candidate values ``v`` taken at ``x + cells * spacing``: linear in x between
+        grid columns, zero where that point leaves the rectangle or lands next to a cell
+        that is not a candidate (zero there).
+
+        Parameters
+        ----------
+        v : (n,) array
+            Values on the candidates.
+        cells : float
+            Shift in grid spacings (any sign).
+        """
+        g = self.to_grid(v)
+        nx = g.shape[0]
+        i0 = int(np.floor(cells))
+        fr = float(cells - i0)
+        out = np.zeros_like(g)
+        for k, wgt in ((i0, 1.0 - fr), (i0 + 1, fr)):
+            if wgt == 0.0 or abs(k) >= nx:
+                continue
+            if k >= 0:
+                out[: nx - k] += wgt * g[k:]
+            else:
+                out[-k:] += wgt * g[: nx + k]
+        return out[self.mask]
+
 
 def _check_2d(xy: np.ndarray) -> None:
     """Refuse contact nodes that do not span an area (the interpolation is 2D)."""

@@ -40,6 +40,7 @@ import numpy as np
 
 from ._fft_layer import FFTLayer
 from ._fine_grid import FineGrid
+from ._fine_precond import FinePreconditioner
 
 __all__ = ["FineOperator", "PCGResult", "pcg_lcp"]
 
@@ -93,16 +94,26 @@ class FineOperator:
         if layer is not None:
             self.diag = self.diag + layer.diagonal
         self._mask = grid.mask
+        self._precond = None
+
+    def preconditioner(self) -> FinePreconditioner:
+        """The CG preconditioner of this operator's symmetric part (built once, then
+        cached; :class:`._fine_precond.FinePreconditioner`)."""
+        if self._precond is None:
+            self._precond = FinePreconditioner(
+                self.W, self.Wt, self.S_fe, self._mask, self.layer, self.diag
+            )
+        return self._precond
 
     @property
     def has_skew(self) -> bool:
         """True when ``C_fe`` has a skew-symmetric part."""
         return self.K_fe is not None
 
-    def _layer(self, f: np.ndarray) -> np.ndarray:
+    def _layer(self, f: np.ndarray, single: bool = False) -> np.ndarray:
         if self.layer is None:
             return 0.0
-        return self.layer.apply_masked(f, self._mask)
+        return self.layer.apply_masked(f, self._mask, single)
 
     def sym(self, f: np.ndarray) -> np.ndarray:
         """Symmetric part ``S f`` (m) of the forces ``f`` (N)."""
@@ -117,6 +128,16 @@ class FineOperator:
     def __call__(self, f: np.ndarray) -> np.ndarray:
         """``C f`` (m)."""
         return self.W @ (self.C_fe @ (self.Wt @ f)) + self._layer(f)
+
+    def direction(self, t: np.ndarray) -> np.ndarray:
+        """``C t`` (m) with the layer in single precision (about 1e-7 relative), for the
+        CG's search directions: the gaps they update are recomputed in double precision
+        before a solution is accepted (:func:`_pk`)."""
+        return self.W @ (self.C_fe @ (self.Wt @ t)) + self._layer(t, single=True)
+
+    def sym_direction(self, t: np.ndarray) -> np.ndarray:
+        """``S t`` (m) as :meth:`direction`."""
+        return self.W @ (self.S_fe @ (self.Wt @ t)) + self._layer(t, single=True)
 
     def dense(self) -> np.ndarray:
         """The dense matrix ``C`` (n, n), m/N (tests and the dense comparison only)."""
@@ -164,16 +185,22 @@ def _natural(d, f, w):
     return float(np.max(np.abs(np.minimum(f * d, w)))) if f.size else 0.0
 
 
-def _pk(apply, d, q, f, eps, max_iter, refresh=25):
+def _pk(apply, d, q, f, eps, max_iter, refresh=25, precond=None, apply_dir=None):
     """Polonsky-Keer projected CG for ``w = q + A f``; returns (f, g, iterations,
     converged), ``g = q + A f`` freshly computed when converged.
 
     ``A`` is symmetric positive definite (a fixed-point pass) or ``C`` with its small
-    skew part (the first pass; module docstring).
+    skew part (the first pass; module docstring). ``precond`` (optional): a symmetric
+    positive definite approximate inverse of ``A``, applied to the residual on the nodes
+    in contact (:class:`._fine_precond.FinePreconditioner`). ``apply_dir`` (optional): a
+    cheaper, slightly inexact ``A`` for the products with the search directions (single
+    precision FFTs); the gaps ``q + A f`` that decide convergence always come from
+    ``apply``, so its error can cost iterations but not accuracy.
 
     The gap is updated as ``g - tau S t`` while a step clips no force and adds no node
     (one product with S per iteration); it is recomputed from ``q + S f`` after any
     projection, every ``refresh`` iterations and before convergence is accepted."""
+    apply_dir = apply if apply_dir is None else apply_dir
     t = np.zeros_like(f)
     delta = False
     G_old = 1.0
@@ -198,9 +225,12 @@ def _pk(apply, d, q, f, eps, max_iter, refresh=25):
             fresh, since, delta = True, 0, False
             continue
         gI = np.where(Ic, g, 0.0)
-        G = _dot(gI, gI)
-        t = np.where(Ic, gI + (G / G_old) * t, 0.0) if delta else gI
-        r = apply(t)
+        zI = gI if precond is None else np.where(Ic, precond(gI), 0.0)
+        G = _dot(gI, zI)
+        if G <= 0.0:
+            break
+        t = np.where(Ic, zI + (G / G_old) * t, 0.0) if delta else zI
+        r = apply_dir(t)
         rt = _dot(r, t)
         if rt <= 0.0:
             break
@@ -235,6 +265,7 @@ def pcg_lcp(
     tol: float = 1e-8,
     max_iter: int = 5000,
     max_outer: int = 50,
+    precondition: bool = False,
 ) -> PCGResult:
     """Solve ``w = q + C f >= 0, f >= 0, f w = 0`` matrix-free (module docstring).
 
@@ -252,6 +283,12 @@ def pcg_lcp(
         Cap of CG iterations per outer pass.
     max_outer : int
         Cap of fixed-point passes on the skew part.
+    precondition : bool
+        Precondition the CG (:class:`._fine_precond.FinePreconditioner`, built on the
+        operator's first use); the solution meets the same stopping rule either way. Off
+        by default: on builtin:fe3d it halves the iterations (1 mm: 15.4 against 26.0)
+        but costs as much as it saves (1 mm: 52 against 47 ms/step; 0.5 mm: 226 against
+        231).
     """
     q = np.asarray(q, float)
     n = q.size
@@ -259,8 +296,9 @@ def pcg_lcp(
     scale = float(np.max(np.abs(q))) if n else 0.0
     eps = tol * (scale if scale > 0 else 1.0)
     d = op.diag
+    pc = op.preconditioner() if precondition and n else None
     # first pass on C itself (module docstring); its gaps are the full problem's
-    f, w, total, ok = _pk(op, d, q, f, eps, max_iter)
+    f, w, total, ok = _pk(op, d, q, f, eps, max_iter, precond=pc, apply_dir=op.direction)
     if not ok:
         w = q + op(f)
     res = _natural(d, f, w)
@@ -270,7 +308,9 @@ def pcg_lcp(
             return PCGResult(f, w, -max(total, 1), outer, res)
         qs = q + op.skew(f) if op.has_skew else q
         # the inner pass aims below eps so the skew correction decides the outer count
-        f, _, it, ok = _pk(op.sym, d, qs, f, 0.25 * eps, max_iter)
+        f, _, it, ok = _pk(
+            op.sym, d, qs, f, 0.25 * eps, max_iter, precond=pc, apply_dir=op.sym_direction
+        )
         total += it
         outer += 1
         w = q + op(f)

@@ -13,6 +13,12 @@ Gap of fine node i: ``w_i = z_i - road_z + (W u_fe)_i + (C_layer f)_i - h_i`` wi
 ``u_fe = ubar + C_fe (W^T f - f0)`` (``f0``: the FE basis' static force). The static start
 moves the road plane until the fine grid carries the model's static load on the road
 under the patch at t = 0. Fixed axle only.
+
+Each step's LCP starts from the last step's forces carried with the road: the road moves
+``V dt`` towards -x in this frame and the contact spots sit on its asperities, so the
+warm start is the last forces taken at ``x + V dt`` (:meth:`FineGrid.shift_x`). The LCP and
+its solution are the same as from the unshifted forces (the stopping rule decides); at
+1 mm on builtin:fe3d (80 km/h, dt 4.95e-5 s) it takes 16.8 instead of 19.2 CG iterations.
 """
 
 from __future__ import annotations
@@ -124,8 +130,16 @@ def _heights(road, xy: np.ndarray, t: float, speed: float, xi0: float) -> np.nda
 class _Solver:
     """One LCP solver bound to an operator (pcg matrix-free, or dense pivoting)."""
 
-    def __init__(self, op: FineOperator, kind: str, tol: float, max_iter: int | None):
+    def __init__(
+        self,
+        op: FineOperator,
+        kind: str,
+        tol: float,
+        max_iter: int | None,
+        precondition: bool = False,
+    ):
         self.op, self.kind, self.tol = op, kind, float(tol)
+        self.precondition = bool(precondition)
         self.max_iter = 5000 if max_iter is None else int(max_iter)
         self.groups = None
         if kind == "dense":
@@ -144,7 +158,14 @@ class _Solver:
             if it < 0:
                 raise RuntimeError(f"dense LCP did not converge (residual {res:.3e} m)")
             return ls.f.copy(), int(it), float(res)
-        r = pcg_lcp(self.op, q, f_init=f, tol=self.tol, max_iter=self.max_iter)
+        r = pcg_lcp(
+            self.op,
+            q,
+            f_init=f,
+            tol=self.tol,
+            max_iter=self.max_iter,
+            precondition=self.precondition,
+        )
         if r.iterations < 0:
             raise RuntimeError(
                 f"fine-grid LCP did not converge: residual {r.residual:.3e} m after "
@@ -172,6 +193,7 @@ def prepare_fine(
     solver: str = "pcg",
     lcp_tol: float = 1e-8,
     lcp_max_iter: int | None = None,
+    precondition: bool = False,
     keep_forces: bool = False,
     allow_unstable_dt: bool = False,
     **tyre_kw,
@@ -207,6 +229,12 @@ def prepare_fine(
         Relative tolerance of the natural residual (of ``max|q|``).
     lcp_max_iter : int, optional
         CG iteration cap per outer pass (default 5000).
+    precondition : bool
+        Precondition the projected CG (``solver="pcg"`` only): the layer's periodic FFT
+        inverse with the structure's low-rank part exactly (Woodbury;
+        :class:`._fine_precond.FinePreconditioner`). Same stopping rule; off by default
+        (it halves the iterations but costs as much as it saves on builtin:fe3d at 1 and
+        0.5 mm; docs/fine-grid.md).
     keep_forces : bool
         Keep the (nt, n) grid forces (memory ``8 nt n`` bytes).
     allow_unstable_dt : bool
@@ -262,7 +290,7 @@ def prepare_fine(
         if not g.is_loaded:
             raise ValueError("an unloaded basis needs load= (N) on the fine grid")
         load = float(f0.sum())
-    stat = _Solver(op_stat, "pcg", min(lcp_tol, 1e-10), lcp_max_iter)
+    stat = _Solver(op_stat, "pcg", min(lcp_tol, 1e-10), lcp_max_iter, precondition)
     h0 = _heights(road, fg.xy, 0.0, V, xi0)
     base = fg.z_static - h0 - fg.W @ (C_stat @ f0)
     state = {"f": np.zeros(fg.n)}
@@ -290,7 +318,7 @@ def prepare_fine(
     stab = check_time_step(
         system, Cres_, float(dt), fe_set, allow_unstable_dt=bool(allow_unstable_dt)
     )
-    solve = _Solver(op_step, solver, lcp_tol, lcp_max_iter)
+    solve = _Solver(op_step, solver, lcp_tol, lcp_max_iter, precondition)
     qconst = fg.z_static - road_z - fg.W @ (C_step @ f0)
     params = {
         "grid_mm": float(grid_mm),
@@ -417,6 +445,7 @@ class FineRun:
         rdf = R @ (fg.W.T @ f - f0)
         z = -rdf / poles
         done, f_done = 0, f
+        shift = V * self.dt / fg.spacing  # cells the road moves per step (towards -x)
         interrupted = False
         t_loop = time.perf_counter()
         try:
@@ -424,7 +453,8 @@ class FineRun:
                 z = Efac * z + c0 * rdf
                 ubar = 2.0 * np.real(L @ z)
                 q = self.qconst + fg.W @ ubar - _heights(road, fg.xy, t[n], V, xi0)
-                f, it, res = self.solve(q, f)
+                # warm start: the last forces carried with the road (module docstring)
+                f, it, res = self.solve(q, fg.shift_x(f, shift))
                 df = fg.W.T @ f - f0
                 rdf = R @ df
                 z = z + c1 * rdf
