@@ -299,3 +299,51 @@ def test_frames_are_the_kept_forces_and_the_rrd_draws_them(tmp_path):
     bare = dataclasses.replace(r, node_force=None, frame_index=None, frame_force=None)
     with pytest.raises(ValueError, match="frame_every"):
         log_fine_result(bare, tmp_path / "g.rrd")
+
+
+def test_fine_kernels_match_their_numpy_twins():
+    from contactsim.contact._fine_kernels import KERNELS, TWINS
+
+    rng = np.random.default_rng(11)
+    n = 257
+    f = np.where(rng.uniform(size=n) < 0.4, 0.0, rng.uniform(size=n))
+    g = rng.normal(size=n)
+    d = rng.uniform(1.0, 2.0, n)
+    z = rng.normal(size=n)
+    t0 = rng.normal(size=n)
+    r = rng.normal(size=n)
+    assert KERNELS.natural(d, f, g) == TWINS.natural(d, f, g)
+    a, b = np.empty(n), np.empty(n)
+    KERNELS.masked(f, g, a)
+    TWINS.masked(f, g, b)
+    np.testing.assert_array_equal(a, b)
+    for delta in (True, False):
+        ta, tb = t0.copy(), t0.copy()
+        Ga = KERNELS.search(f, z, g, ta, 0.7, delta)
+        Gb = TWINS.search(f, z, g, tb, 0.7, delta)
+        assert Ga == pytest.approx(Gb, rel=1e-12)
+        np.testing.assert_allclose(ta, tb, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(KERNELS.dots(r, t0, g), TWINS.dots(r, t0, g), rtol=1e-12)
+    for tau in (0.05, 3.0):  # 3.0 clips some forces
+        fa, fb = f.copy(), f.copy()
+        ca = KERNELS.step(fa, g, t0, tau)
+        cb = TWINS.step(fb, g, t0, tau)
+        assert ca == cb and ca[1] > 0
+        # fastmath may fuse f - tau t into one rounding
+        np.testing.assert_allclose(fa, fb, rtol=1e-14, atol=1e-15)
+    assert KERNELS.step(f.copy(), g, t0, 3.0)[0] > 0
+
+
+def test_pcg_lcp_with_the_twins_takes_the_same_path():
+    from contactsim.contact._fine_kernels import TWINS
+
+    s = _system()
+    fg = fine_grid(s.grid, 4.0)
+    lay = FFTLayer(*fg.shape, fg.spacing, fg.spacing, 5e6, 0.5, 4e-3)
+    _, _, c1 = foh_coefficients(s.poles, 1e-4)
+    op = FineOperator(fg, 2.0 * np.real((s.L * c1) @ s.R) + _residual(s.grid.nc), lay)
+    q = 2e-4 * np.cos(fg.xy[:, 0] / 3e-3) * np.cos(fg.xy[:, 1] / 4e-3) - 5e-5
+    a = pcg_lcp(op, q, tol=1e-12)
+    b = pcg_lcp(op, q, tol=1e-12, _k=TWINS)
+    assert a.iterations == b.iterations and a.outer == b.outer
+    np.testing.assert_allclose(a.f, b.f, rtol=0, atol=1e-9 * np.max(a.f))

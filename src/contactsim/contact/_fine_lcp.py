@@ -26,7 +26,8 @@ onto ``f >= 0``. The rolling structure's ``C_fe`` has a skew part ``K`` (``C = S
   is reported).
 
 On builtin:fe3d at 1 mm (80 km/h, dt 1e-4 s) the first pass converges every step in 29
-iterations, where the fixed point needed 47.6 over 2.9 passes.
+iterations, where the fixed point needed 47.6 over 2.9 passes. The vector work between the
+operator products runs in fused kernels (:mod:`._fine_kernels`).
 
 Stopping rule (the same natural residual as the dense solvers, :mod:`._lcp`):
 ``max_i |min(C_ii f_i, w_i)| <= tol * max|q|`` with ``w`` from the full ``C``.
@@ -40,6 +41,7 @@ import numpy as np
 
 from ._fft_layer import FFTLayer
 from ._fine_grid import FineGrid
+from ._fine_kernels import KERNELS
 from ._fine_precond import FinePreconditioner
 
 __all__ = ["FineOperator", "PCGResult", "pcg_lcp"]
@@ -176,16 +178,7 @@ class PCGResult:
     residual: float
 
 
-def _dot(a, b):
-    # not BLAS: a threaded ddot spins against other processes on a shared machine
-    return float(np.add.reduce(a * b))
-
-
-def _natural(d, f, w):
-    return float(np.max(np.abs(np.minimum(f * d, w)))) if f.size else 0.0
-
-
-def _pk(apply, d, q, f, eps, max_iter, refresh=25, precond=None, apply_dir=None):
+def _pk(apply, d, q, f, eps, max_iter, refresh=25, precond=None, apply_dir=None, k=KERNELS):
     """Polonsky-Keer projected CG for ``w = q + A f``; returns (f, g, iterations,
     converged), ``g = q + A f`` freshly computed when converged.
 
@@ -195,55 +188,56 @@ def _pk(apply, d, q, f, eps, max_iter, refresh=25, precond=None, apply_dir=None)
     in contact (:class:`._fine_precond.FinePreconditioner`). ``apply_dir`` (optional): a
     cheaper, slightly inexact ``A`` for the products with the search directions (single
     precision FFTs); the gaps ``q + A f`` that decide convergence always come from
-    ``apply``, so its error can cost iterations but not accuracy.
+    ``apply``, so its error can cost iterations but not accuracy. ``k``: the vector
+    kernels (:mod:`._fine_kernels`: compiled, or their NumPy twins).
 
-    The gap is updated as ``g - tau S t`` while a step clips no force and adds no node
-    (one product with S per iteration); it is recomputed from ``q + S f`` after any
+    The gap is updated as ``g - tau A t`` while a step clips no force and adds no node
+    (one product with A per iteration); it is recomputed from ``q + A f`` after any
     projection, every ``refresh`` iterations and before convergence is accepted."""
     apply_dir = apply if apply_dir is None else apply_dir
+    f = np.array(f, dtype=float)  # updated in place by the step kernel
     t = np.zeros_like(f)
+    gI = np.zeros_like(f) if precond is not None else None
     delta = False
     G_old = 1.0
     g = q + apply(f)
     fresh = True
     since = 0
+    it = 0
     for it in range(max_iter + 1):
-        if _natural(d, f, g) <= eps:
+        if k.natural(d, f, g) <= eps:
             if fresh:
                 return f, g, it, True
             g = q + apply(f)
             fresh, since = True, 0
-            if _natural(d, f, g) <= eps:
+            if k.natural(d, f, g) <= eps:
                 return f, g, it, True
         if it == max_iter:
             break
-        Ic = f > 0
-        if not Ic.any():
+        if not f.any():
             # nothing in contact yet: one Jacobi step puts the penetrating nodes in
             f = np.maximum(-g / d, 0.0)
             g = q + apply(f)
             fresh, since, delta = True, 0, False
             continue
-        gI = np.where(Ic, g, 0.0)
-        zI = gI if precond is None else np.where(Ic, precond(gI), 0.0)
-        G = _dot(gI, zI)
+        if precond is None:
+            z = g
+        else:
+            k.masked(f, g, gI)
+            z = precond(gI)
+        G = k.search(f, z, g, t, G_old, delta)
         if G <= 0.0:
             break
-        t = np.where(Ic, zI + (G / G_old) * t, 0.0) if delta else zI
         r = apply_dir(t)
-        rt = _dot(r, t)
+        rt, gt = k.dots(r, t, g)
         if rt <= 0.0:
             break
-        tau = _dot(gI, t) / rt
-        ft = f - tau * t
-        clipped = ft < 0.0
-        f = np.maximum(ft, 0.0)
-        Iol = (f == 0.0) & (g < 0.0) & ~Ic
+        tau = gt / rt
+        clipped, entered = k.step(f, g, t, tau)
         G_old = G
         since += 1
-        if Iol.any() or clipped.any():
-            f[Iol] -= tau * g[Iol]
-            delta = not Iol.any()
+        if clipped or entered:
+            delta = not entered
             g = q + apply(f)
             fresh, since = True, 0
         else:
@@ -266,6 +260,7 @@ def pcg_lcp(
     max_iter: int = 5000,
     max_outer: int = 50,
     precondition: bool = False,
+    _k=KERNELS,
 ) -> PCGResult:
     """Solve ``w = q + C f >= 0, f >= 0, f w = 0`` matrix-free (module docstring).
 
@@ -298,10 +293,10 @@ def pcg_lcp(
     d = op.diag
     pc = op.preconditioner() if precondition and n else None
     # first pass on C itself (module docstring); its gaps are the full problem's
-    f, w, total, ok = _pk(op, d, q, f, eps, max_iter, precond=pc, apply_dir=op.direction)
+    f, w, total, ok = _pk(op, d, q, f, eps, max_iter, precond=pc, apply_dir=op.direction, k=_k)
     if not ok:
         w = q + op(f)
-    res = _natural(d, f, w)
+    res = _k.natural(d, f, w)
     outer = 1
     while res > eps:
         if outer >= max_outer:
@@ -309,12 +304,12 @@ def pcg_lcp(
         qs = q + op.skew(f) if op.has_skew else q
         # the inner pass aims below eps so the skew correction decides the outer count
         f, _, it, ok = _pk(
-            op.sym, d, qs, f, 0.25 * eps, max_iter, precond=pc, apply_dir=op.sym_direction
+            op.sym, d, qs, f, 0.25 * eps, max_iter, precond=pc, apply_dir=op.sym_direction, k=_k
         )
         total += it
         outer += 1
         w = q + op(f)
-        res = _natural(d, f, w)
+        res = _k.natural(d, f, w)
         if not ok and res > eps:
             return PCGResult(f, w, -max(total, 1), outer, res)
     return PCGResult(f, w, total, outer, res)

@@ -18,7 +18,7 @@ Each step's LCP starts from the last step's forces carried with the road: the ro
 ``V dt`` towards -x in this frame and the contact spots sit on its asperities, so the
 warm start is the last forces taken at ``x + V dt`` (:meth:`FineGrid.shift_x`). The LCP and
 its solution are the same as from the unshifted forces (the stopping rule decides); at
-1 mm on builtin:fe3d (80 km/h, dt 4.95e-5 s) it takes 16.8 instead of 19.2 CG iterations.
+1 mm on builtin:fe3d (80 km/h, dt 4.95e-5 s) it takes 26.0 instead of 30.2 CG iterations.
 """
 
 from __future__ import annotations
