@@ -347,3 +347,22 @@ def test_pcg_lcp_with_the_twins_takes_the_same_path():
     b = pcg_lcp(op, q, tol=1e-12, _k=TWINS)
     assert a.iterations == b.iterations and a.outer == b.outer
     np.testing.assert_allclose(a.f, b.f, rtol=0, atol=1e-9 * np.max(a.f))
+
+
+def test_regular_locate_is_the_brute_force_one():
+    from scipy.spatial import Delaunay
+
+    from contactsim.contact._fine_grid import _locate, _locate_regular
+
+    s = _system()
+    tri = Delaunay(s.grid.xy)
+    lo, hi = s.grid.xy.min(axis=0), s.grid.xy.max(axis=0)
+    # a rectangle reaching past the hull, with grid lines through the nodes' rows
+    x = np.linspace(lo[0] - 3e-3, hi[0] + 3e-3, 53)
+    y = np.linspace(lo[1] - 3e-3, hi[1] + 3e-3, 41)
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    s1, b1 = _locate(tri, np.column_stack([X.ravel(), Y.ravel()]))
+    s2, b2 = _locate_regular(tri, x, y)
+    assert 0 < np.count_nonzero(s1 >= 0) < s1.size
+    np.testing.assert_array_equal(s1, s2)
+    np.testing.assert_array_equal(b1[s1 >= 0], b2[s2 >= 0])

@@ -56,6 +56,55 @@ def _locate(tri: Delaunay, pts: np.ndarray, chunk: int = 2048) -> tuple[np.ndarr
     return simp, bary
 
 
+def _locate_regular(tri: Delaunay, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_locate` for the points of the regular grid ``x`` x ``y`` (C order, x first),
+    triangle by triangle over the grid points in its bounding box: O(points) instead of
+    O(points x triangles) (0.1 mm on builtin:fe3d: 1.7 M points, 0.9 k triangles). The
+    same formulas and the same choice on shared edges (the first triangle with the
+    largest smallest coordinate)."""
+    xy = tri.points
+    S = tri.simplices
+    a, b, c = xy[S[:, 0]], xy[S[:, 1]], xy[S[:, 2]]
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
+    good = np.flatnonzero(np.abs(det) > 1e-14 * np.max(np.abs(det)))
+    nx, ny = x.size, y.size
+    simp = np.full(nx * ny, -1, np.int64)
+    bary = np.zeros((nx * ny, 3))
+    best = np.full(nx * ny, -np.inf)
+    hx = (x[-1] - x[0]) / (nx - 1) if nx > 1 else 1.0
+    hy = (y[-1] - y[0]) / (ny - 1) if ny > 1 else 1.0
+    pad = 1e-9
+    for k in good:
+        P = np.array([a[k], b[k], c[k]])
+        lo, hi = P.min(axis=0), P.max(axis=0)
+        i0 = max(int(np.floor((lo[0] - x[0]) / hx - pad)), 0)
+        i1 = min(int(np.ceil((hi[0] - x[0]) / hx + pad)), nx - 1)
+        j0 = max(int(np.floor((lo[1] - y[0]) / hy - pad)), 0)
+        j1 = min(int(np.ceil((hi[1] - y[0]) / hy + pad)), ny - 1)
+        if i1 < i0 or j1 < j0:
+            continue
+        I, J = np.meshgrid(np.arange(i0, i1 + 1), np.arange(j0, j1 + 1), indexing="ij")
+        px, py = x[I.ravel()], y[J.ravel()]
+        ak, bk, ck, dk = a[k], b[k], c[k], det[k]
+        l1 = ((bk[1] - ck[1]) * (px - ck[0]) + (ck[0] - bk[0]) * (py - ck[1])) / dk
+        l2 = ((ck[1] - ak[1]) * (px - ck[0]) + (ak[0] - ck[0]) * (py - ck[1])) / dk
+        l3 = 1.0 - l1 - l2
+        worst = np.minimum(np.minimum(l1, l2), l3)
+        flat = I.ravel() * ny + J.ravel()
+        take = (worst >= -1e-10) & (worst > best[flat])
+        f = flat[take]
+        best[f] = worst[take]
+        simp[f] = k
+        bary[f] = np.column_stack([l1[take], l2[take], l3[take]])
+    return simp, bary
+
+
+def _weights(tri: Delaunay, s: np.ndarray, bary: np.ndarray, n_nodes: int) -> sp.csr_matrix:
+    cols = tri.simplices[s]
+    rows = np.repeat(np.arange(s.size), 3)
+    return sp.csr_matrix((bary.ravel(), (rows, cols.ravel())), shape=(s.size, n_nodes))
+
+
 def interpolation_matrix(xy_nodes: np.ndarray, xy_points: np.ndarray) -> sp.csr_matrix:
     """Scattered-linear interpolation weights from ``xy_nodes`` to ``xy_points`` (m).
 
@@ -75,9 +124,7 @@ def interpolation_matrix(xy_nodes: np.ndarray, xy_points: np.ndarray) -> sp.csr_
             f"{int(np.sum(s < 0))} grid points lie outside the FE contact nodes' hull: "
             "shrink the grid region"
         )
-    cols = tri.simplices[s]
-    rows = np.repeat(np.arange(pts.shape[0]), 3)
-    return sp.csr_matrix((bary.ravel(), (rows, cols.ravel())), shape=(pts.shape[0], len(xy_nodes)))
+    return _weights(tri, s, bary, len(xy_nodes))
 
 
 @dataclass(eq=False)
@@ -199,9 +246,12 @@ def fine_grid(grid: ContactGrid, grid_mm: float, margin_mm: float = 5.0) -> Fine
     y = cy + (np.arange(ny) - 0.5 * (ny - 1)) * h
     X, Y = np.meshgrid(x, y, indexing="ij")
     pts = np.column_stack([X.ravel(), Y.ravel()])
-    inside = (_locate(Delaunay(grid.xy), pts)[0] >= 0).reshape(nx, ny)
-    xy = pts[inside.ravel()]
-    W = interpolation_matrix(grid.xy, xy)
+    tri = Delaunay(np.asarray(grid.xy, float))
+    simp, bary = _locate_regular(tri, x, y)
+    keep = simp >= 0
+    inside = keep.reshape(nx, ny)
+    xy = pts[keep]
+    W = _weights(tri, simp[keep], bary[keep], grid.nc)
     return FineGrid(x=x, y=y, spacing=h, mask=inside, xy=xy, W=W, z_static=W @ grid.z_static)
 
 
