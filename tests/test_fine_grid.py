@@ -366,3 +366,18 @@ def test_regular_locate_is_the_brute_force_one():
     assert 0 < np.count_nonzero(s1 >= 0) < s1.size
     np.testing.assert_array_equal(s1, s2)
     np.testing.assert_array_equal(b1[s1 >= 0], b2[s2 >= 0])
+
+
+def test_auto_dt_on_a_fine_grid_keeps_the_road_within_a_cell(monkeypatch):
+    import contactsim.contact._fine_run as fr
+    from contactsim.contact import prepare_fine_grid
+
+    seen = {}
+    monkeypatch.setattr(fr, "prepare_fine", lambda *a, **kw: seen.update(kw) or "set up")
+    s = _system()  # 18 m/s: simulate's auto dt (1.1 mm / V) would move the road 1.1 mm
+    assert prepare_fine_grid(s, Egg(), 1.0, duration=1e-4) == "set up"
+    assert seen["dt"] == pytest.approx(1e-3 / s.speed, rel=1e-12)
+    prepare_fine_grid(s, Egg(), 4.0, duration=1e-4)  # a coarse grid: simulate's auto dt
+    assert seen["dt"] == pytest.approx(1.1e-3 / s.speed, rel=1e-12)
+    with pytest.raises(ValueError, match="allow_coarse_dt"):
+        prepare_fine_grid(s, Egg(), 1.0, duration=1e-4, dt=1.1e-3 / s.speed)

@@ -268,10 +268,13 @@ def prepare_fine_grid(
 
     Parameters
     ----------
-    tyre, road, grid_mm, dt, **kw
+    tyre, road, grid_mm, **kw
         As :func:`simulate` with ``grid_mm`` (speed km/h, times s, grid spacing mm).
     engine, tread, deflection, start, axle
         Accepted only at the values the fine grid implements (``ValueError`` otherwise).
+    dt : float or "auto"
+        Time step, s; ``"auto"``: ``min(1e-4 s, 1.1 mm / V, grid_mm / V)`` (simulate's
+        default, and no more than one grid spacing of road per step).
     allow_coarse_dt : bool
         Allow a step that moves the road more than one grid spacing.
     lcp_tol : float
@@ -292,7 +295,11 @@ def prepare_fine_grid(
     if deflection is not None:
         raise ValueError("grid_mm presses a basis by load= (N), not deflection=")
     speed = kw["speed_kmh"] / 3.6 if kw.get("speed_kmh") is not None else getattr(tyre, "speed", 0)
+    auto = isinstance(dt, str) and dt == "auto"
     dt = resolve_dt(dt, float(speed))
+    if auto and speed > 0:
+        # "auto" on a fine grid: also no more than one grid spacing of road per step
+        dt = min(dt, float(grid_mm) * 1e-3 / float(speed))
     if not allow_coarse_dt and speed * dt > float(grid_mm) * 1e-3 * (1 + 1e-9):
         raise ValueError(
             f"dt = {dt:.4g} s moves the road {speed * dt * 1e3:.3g} mm per step, "
