@@ -381,3 +381,26 @@ def test_auto_dt_on_a_fine_grid_keeps_the_road_within_a_cell(monkeypatch):
     assert seen["dt"] == pytest.approx(1.1e-3 / s.speed, rel=1e-12)
     with pytest.raises(ValueError, match="allow_coarse_dt"):
         prepare_fine_grid(s, Egg(), 1.0, duration=1e-4, dt=1.1e-3 / s.speed)
+
+
+def test_cli_grid_mm_names_its_phases_and_bounds_the_frames(capsys, tmp_path, monkeypatch):
+    """The set-up prints each phase as it starts; the .rrd's pressure frames are capped by
+    FINE_FRAME_BYTES (every k-th step, said in one line), the series keep every step."""
+    import h5py
+
+    import contactsim.cli._simulate as cs
+    from contactsim.cli import main
+
+    monkeypatch.setattr(cs, "FINE_FRAME_BYTES", 8 * 1050 * 3)  # 3 frames of the 4 mm grid
+    out = tmp_path / "f.h5"
+    rc = main(["simulate", "--grid-mm", "4", "--duration", "0.001", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    for phase in ("eigen-solve", "4 mm grid over the patch", "tread layer on the",
+                  "static contact on 1050 cells", "time-step check"):  # fmt: skip
+        assert f"contactsim simulate: {phase}" in err
+    assert "the .rrd keeps every 7-th step's pressure (3 frames of 1050 cells" in err
+    with h5py.File(out, "r") as h:
+        assert h["frame_index"][()].tolist() == [0, 7, 14, 20]
+        assert h["total_force"].shape == (21,)
+    assert out.with_suffix(".rrd").exists()

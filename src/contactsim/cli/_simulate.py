@@ -48,6 +48,9 @@ _DEFAULTS: dict = {}
 
 #: most pressure frames --grid-mm keeps for the .rrd (every k-th step)
 FINE_FRAMES = 200
+#: and the memory they may take (8 bytes per cell each): a 0.1 mm grid's 1.7 M cells
+#: would need 2.7 GB for 200 frames; it gets 19
+FINE_FRAME_BYTES = 256 * 1024**2
 
 #: the options the fine-grid engine takes (the others must stay at their defaults)
 _FINE_OPTIONS = {
@@ -651,13 +654,21 @@ def _fine_handler(args) -> int:
         raise CLIError(f"--grid-mm runs a fixed axle only: drop --axle {args.axle}")
     rrd = _check_outputs(args)
     install_handlers()
-    if not args.no_progress:
-        print(
-            f"contactsim simulate: setting up the {args.grid_mm:g} mm fine grid (eigen-solve, "
-            "tread layer, static contact) ...",
-            file=sys.stderr,
-            flush=True,
-        )
+    import time
+
+    now = ["fine-grid set-up"]
+    shown = {"kind": None, "at": 0.0}
+
+    def on_phase(text: str) -> None:
+        # each new phase once; the static contact's LCP count every 5 s (a 0.25 mm grid
+        # takes about a minute there, a 2 mm one a second)
+        now[0] = text
+        kind = text.split(":")[0]
+        t = time.monotonic()
+        if args.no_progress or (kind == shown["kind"] and t - shown["at"] < 5.0):
+            return
+        shown.update(kind=kind, at=t)
+        print(f"contactsim simulate: {text} ...", file=sys.stderr, flush=True)
 
     def setup():
         return prepare_fine_grid(
@@ -672,10 +683,11 @@ def _fine_handler(args) -> int:
             load=args.load_n,
             allow_coarse_dt=args.allow_coarse_dt,
             allow_unstable_dt=args.allow_unstable_dt,
+            on_phase=on_phase,
         )
 
     try:
-        run = run_setup(setup, command="simulate", phase=lambda: "fine-grid set-up")
+        run = run_setup(setup, command="simulate", phase=lambda: now[0])
     except ValueError as exc:
         raise CLIError(str(exc)) from None
     p = run.params
@@ -694,8 +706,17 @@ def _fine_handler(args) -> int:
     def progress(done, total):
         bar.update(done - bar.n)
 
-    # the viewer's pressure frames: at most FINE_FRAMES of them (8 bytes x cells each)
-    every = max(1, math.ceil(run.n_steps / FINE_FRAMES)) if rrd is not None else None
+    # the viewer's pressure frames: at most FINE_FRAMES of them, and FINE_FRAME_BYTES
+    frames = max(2, min(FINE_FRAMES, FINE_FRAME_BYTES // (8 * max(p["nodes"], 1))))
+    every = max(1, math.ceil(run.n_steps / frames)) if rrd is not None else None
+    if rrd is not None and frames < FINE_FRAMES and not args.no_progress:
+        print(
+            f"contactsim simulate: the .rrd keeps every {every}-th step's pressure "
+            f"({frames} frames of {p['nodes']} cells fit in "
+            f"{FINE_FRAME_BYTES // 1024**2} MiB); the series keep every step",
+            file=sys.stderr,
+            flush=True,
+        )
     try:
         r = run.execute(progress=progress if bar is not None else None, frame_every=every)
     except RuntimeError as exc:  # the LCP did not converge: nothing half-written

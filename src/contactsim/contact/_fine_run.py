@@ -196,6 +196,7 @@ def prepare_fine(
     precondition: bool = False,
     keep_forces: bool = False,
     allow_unstable_dt: bool = False,
+    on_phase: Callable[[str], None] | None = None,
     **tyre_kw,
 ) -> FineRun:
     """Set up a fine-grid run: the eigen-solve, the grid, the tread layer and the static
@@ -235,6 +236,9 @@ def prepare_fine(
         :class:`._fine_precond.FinePreconditioner`). Same stopping rule; off by default
         (it halves the iterations but costs as much as it saves on builtin:fe3d at 1 and
         0.5 mm; docs/fine-grid.md).
+    on_phase : callable(str), optional
+        Called with a one-line description as each set-up phase starts (the CLI prints
+        them; a fine grid's static contact takes minutes below 0.25 mm).
     keep_forces : bool
         Keep the (nt, n) grid forces (memory ``8 nt n`` bytes).
     allow_unstable_dt : bool
@@ -257,11 +261,17 @@ def prepare_fine(
     FineRun
     """
     t_setup = time.perf_counter()
+
+    def phase(text: str) -> None:
+        if on_phase is not None:
+            on_phase(text)
+
     if solver not in SOLVERS:
         raise ValueError(f"unknown fine-grid solver {solver!r}: use one of {', '.join(SOLVERS)}")
     nsteps = int(round(duration / dt))
     if nsteps < 1:
         raise ValueError(f"duration {duration} s is shorter than one step dt = {dt} s")
+    phase("eigen-solve of the rolling tyre")
     system = contact_system(tyre, speed_kmh, **tyre_kw)
     from ._run import _as_road
 
@@ -272,9 +282,11 @@ def prepare_fine(
         xi0 = default_xi0(road, g)
     xi0 = float(xi0)
     check_road_covers(road, g, V, nsteps * dt, xi0)
+    phase(f"{grid_mm:g} mm grid over the patch and its interpolation from {g.nc} FE nodes")
     fg = fine_grid(g, grid_mm, margin_mm)
     h = fg.spacing
     thick = float(g.spacing if layer_thickness is None else layer_thickness)
+    phase(f"tread layer on the {fg.shape[0]} x {fg.shape[1]} grid ({fg.n} cells)")
     layer = FFTLayer(*fg.shape, h, h, float(tread_modulus), float(nu), thick)
     Cres = resolve_residual(residual, system)
     nc = g.nc
@@ -296,6 +308,11 @@ def prepare_fine(
     state = {"f": np.zeros(fg.n)}
 
     def excess(road_z):
+        state["n"] = state.get("n", 0) + 1
+        phase(
+            f"static contact on {fg.n} cells: road height for {load:.6g} N, "
+            f"LCP {state['n']} (last total {float(state['f'].sum()):.6g} N)"
+        )
         f, _, _ = stat(base - road_z, state["f"])
         state["f"] = f
         return float(f.sum()) - load
@@ -311,6 +328,8 @@ def prepare_fine(
     road_z = float(brentq(excess, lo, hi, xtol=1e-11, rtol=1e-12))
     f_s, it_s, res_s = stat(base - road_z, state["f"])
     from ._stability import check_time_step
+
+    phase(f"time-step check at dt = {dt:.3g} s")
 
     fe_set = np.asarray(fg.W.T @ (f_s > 0).astype(float)).ravel() > 0
     if g.is_loaded:
