@@ -4,7 +4,7 @@ on the same grid, and the total force's spectrum against the grid spacing.
     python benchmarks/fine_grid.py --json                 # timing table as JSON
     python benchmarks/fine_grid.py --spectra out_dir      # force spectra 4/2/1 mm + figure
 
-Runs builtin:fe3d (600 modes) on sma-0-11 at 80 km/h, dt 4.95e-5 s (simulate's dt auto),
+Runs builtin:fe3d (600 modes) on sma-0-11 at 80 km/h, dt simulate's auto for each grid,
 fixed axle, residual flexibility on, sub-node layer of the default thickness
 (docs/fine-grid.md). BLAS and FFT run single-threaded (set before numpy is imported).
 """
@@ -27,8 +27,15 @@ import numpy as np  # noqa: E402
 TYRE, ROAD, SPEED = "builtin:fe3d", "sma-0-11", 80.0
 
 
-#: simulate's dt auto at SPEED: min(1e-4 s, 1.1 mm / V) (the road moves 1.1 mm per step)
-DT = [min(1e-4, 1.1e-3 / (SPEED / 3.6))]
+#: the time step, s; None: simulate's dt auto for each grid, min(1e-4 s, 1.1 mm / V,
+#: grid_mm / V) (the road moves at most 1.1 mm and at most one cell per step)
+DT = [None]
+
+
+def _dt(grid_mm):
+    if DT[0] is not None:
+        return DT[0]
+    return min(1e-4, 1.1e-3 / (SPEED / 3.6), grid_mm * 1e-3 / (SPEED / 3.6))
 
 
 def _run(grid_mm, solver, duration, tol, precondition=False):
@@ -39,7 +46,7 @@ def _run(grid_mm, solver, duration, tol, precondition=False):
         ROAD,
         speed_kmh=SPEED,
         duration=duration,
-        dt=DT[0],
+        dt=_dt(grid_mm),
         grid_mm=grid_mm,
         solver=solver,
         lcp_tol=tol,
@@ -62,7 +69,7 @@ def timing(grids, dense_grids, duration, tol, compare_pre=False):
             "ms_per_step": round(r.params["ms_per_step"], 2),
             "lcp_iterations_mean": round(float(r.iterations[1:].mean()), 2),
             "setup_s": round(r.params["setup_s"], 2),
-            "dt_s": DT[0],
+            "dt_s": _dt(gm),
             "dense_ms_per_step": None,
         }
         if gm in dense_grids:
@@ -97,6 +104,8 @@ def spectra(grids, duration, out: Path, tol):
     from contactsim.contact import simulate
 
     out.mkdir(parents=True, exist_ok=True)
+    if DT[0] is None:  # one step for every grid: the finest grid's
+        DT[0] = _dt(min(grids))
     series = {}
     for gm in grids:
         r = _run(gm, "pcg", duration, tol)
@@ -157,8 +166,9 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--dt",
         type=float,
-        default=DT[0],
-        help=f"time step, s (default {DT[0]:.3g}: simulate's dt auto at {SPEED:g} km/h)",
+        default=None,
+        help="time step, s (default: simulate's dt auto for each grid at "
+        f"{SPEED:g} km/h; --spectra: the finest grid's for all)",
     )
     ap.add_argument(
         "--compare-preconditioned",

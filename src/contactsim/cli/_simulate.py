@@ -48,8 +48,8 @@ _DEFAULTS: dict = {}
 
 #: most pressure frames --grid-mm keeps for the .rrd (every k-th step)
 FINE_FRAMES = 200
-#: and the memory they may take (8 bytes per cell each): a 0.1 mm grid's 1.7 M cells
-#: would need 2.7 GB for 200 frames; it gets 19
+#: and the memory they may take (8 bytes per cell each): a 0.1 mm grid's 1.63 M cells
+#: would need 2.6 GB for 200 frames; it gets 20
 FINE_FRAME_BYTES = 256 * 1024**2
 
 #: the options the fine-grid engine takes (the others must stay at their defaults)
