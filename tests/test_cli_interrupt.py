@@ -212,3 +212,22 @@ def test_exit_codes_are_in_the_help(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert "3 interrupted (Ctrl-C or SIGTERM) after steps were computed" in text
     assert "130 (SIGINT) or 143 (SIGTERM) interrupted before any step" in text
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_fine_grid_signal_during_its_static_contact_writes_nothing(tmp_path, sig):
+    """--grid-mm's set-up names its phases; a signal during the static contact (0.5 mm:
+    about 9 LCPs on 65,688 cells, seconds) ends the command at once, the message names
+    that phase, and no file is written."""
+    out = tmp_path / "fine.h5"
+    proc, err, fe = _start(tmp_path, "--grid-mm", "0.5", "--duration", "0.001", "--out", str(out))
+    _wait_for(proc, err, r"static contact on \d+ cells", "the static-contact phase line")
+    proc.send_signal(sig)
+    stdout = _finish(proc, fe)
+    text = err.read_text()
+    name = signal.Signals(sig).name
+    assert proc.returncode == 128 + sig, text
+    assert f"interrupted ({name}) during set-up (static contact on" in text, text
+    assert "nothing was written" in text and "Traceback" not in text, text
+    assert stdout == ""
+    assert list(tmp_path.iterdir()) == [tmp_path / "stderr.txt"]
