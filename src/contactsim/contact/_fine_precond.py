@@ -16,7 +16,8 @@ the Woodbury inverse of ``L + V V^T`` with
 Applied to a residual restricted to the nodes in contact, as the bound-constrained CG of
 Vollebregt (J. Comput. Phys. 2014) does with its FFT preconditioner. The solution does
 not depend on the preconditioner (the stopping rule is the full problem's natural
-residual); the iteration count does (1 mm, builtin:fe3d: 16 against 30 per step).
+residual); the iteration count does (1 mm, builtin:fe3d: 15.3 against 24.9 per step,
+but 50 against 41 ms: it is off by default, docs/fine-grid.md section 3).
 """
 
 from __future__ import annotations
