@@ -273,3 +273,21 @@ def test_library_warnings_are_one_line_in_the_commands_words(capsys, tmp_path):
         "--road FILE:datum", ""
     )
     assert named_flags(lines[0]) <= command_flags(build_parser(), argv)
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly():
+    """`contactsim ... | head`: the pipe closes before the command prints; it ends as
+    SIGPIPE would (exit 141) without an error line or a traceback (it printed
+    "error: [Errno 32] Broken pipe" with exit 2)."""
+    import subprocess
+    import sys
+
+    p = subprocess.Popen(
+        [sys.executable, "-m", "contactsim", "road", "list"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    p.stdout.close()  # the reader is gone before the first line
+    err = p.stderr.read().decode()
+    p.stderr.close()
+    assert p.wait(timeout=120) == 141 and err == "", err

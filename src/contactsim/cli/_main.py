@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 __all__ = ["build_parser", "main"]
@@ -93,6 +94,16 @@ def main(argv: list[str] | None = None) -> int:
         name = signal.Signals(last_signal() or signal.SIGINT).name
         print(f"contactsim {command}: interrupted ({name})", file=sys.stderr)
         return exit_code()
+    except BrokenPipeError:
+        # the reader went away (`contactsim simulate | head`): files are written before
+        # the summary is printed, so nothing is lost; end quietly as SIGPIPE would, and
+        # point stdout at /dev/null so the interpreter's final flush does not complain
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return 128 + int(signal.SIGPIPE)
     except (CLIError, ValueError, FileNotFoundError, OSError, RuntimeError) as exc:
         if isinstance(exc, RuntimeError) and not _is_input_error(exc):
             raise
