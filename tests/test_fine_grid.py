@@ -404,3 +404,32 @@ def test_cli_grid_mm_names_its_phases_and_bounds_the_frames(capsys, tmp_path, mo
         assert h["frame_index"][()].tolist() == [0, 7, 14, 20]
         assert h["total_force"].shape == (21,)
     assert out.with_suffix(".rrd").exists()
+
+
+def test_a_grid_too_fine_for_the_memory_is_refused_before_allocating():
+    from contactsim.contact import prepare_fine_grid
+
+    s = _system()
+    with pytest.raises(ValueError, match=r"GiB is free: use grid_mm >= "):
+        fine_grid(s.grid, 1e-5)  # ~1e14 cells: refused from the cell count alone
+    for bad in (0.0, -1.0, float("nan")):  # dt auto divides by grid_mm: checked first
+        with pytest.raises(ValueError, match="grid_mm must be finite and > 0"):
+            prepare_fine_grid(s, Egg(), bad, duration=1e-4)
+
+
+@pytest.mark.parametrize(
+    "extra, needle",
+    [(["--grid-mm", "0.001"], "use --grid-mm "), (["--grid-mm", "1", "--dt", "1e-4"], "use --dt ")],
+)
+def test_cli_grid_mm_hints_name_its_flags(capsys, tmp_path, extra, needle):
+    """The fine grid's refusals (set-up memory, a step over one cell) end in one line that
+    names the command's own flags, nothing written."""
+    from contactsim.cli import main
+
+    out = tmp_path / "f.h5"
+    rc = main(["simulate", *extra, "--duration", "0.001", "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1 and needle in lines[0], err
+    assert "grid_mm" not in lines[0] and "allow_coarse_dt" not in lines[0]
+    assert "Traceback" not in err and not out.exists()

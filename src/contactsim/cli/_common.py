@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._memory import available_memory
+
 __all__ = [
     "load_model",
     "parse_dofs",
@@ -163,16 +165,3 @@ def check_output_path(path: str | os.PathLike, option: str) -> Path:
     if p.exists() and not os.access(p, os.W_OK):
         raise CLIError(f"{option} {path} exists and is read-only: choose another {option}")
     return p
-
-
-def available_memory() -> int | None:
-    """Bytes of memory available to a new allocation (``MemAvailable`` of /proc/meminfo,
-    Linux), or None where it cannot be read."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        return None
-    return None

@@ -64,8 +64,10 @@ def _reader_hint(flag: str, spec_key: str, value: str) -> Callable[..., str]:
 
 _RULES: list[Rule] = [
     # contact/_run.py: the coarse-step check
-    (re.compile(r"use dt <= (\S+) s, or pass allow_coarse_dt=True \(--allow-coarse-dt\)"),
+    (re.compile(r"use dt <= (\S+) s,? or pass allow_coarse_dt=True \(--allow-coarse-dt\)"),
      lambda m, f: f"use --dt {m.group(1)} or less, or pass --allow-coarse-dt"),
+    # contact/_fine_grid.py: the fine grid's set-up memory
+    (re.compile(r"use grid_mm >= (\S+)"), lambda m, f: f"use --grid-mm {m.group(1)} or more"),
     # contact/_run.py: the table engine's memory
     (re.compile(r"pass history= \(steps\) or use the recursive engine"),
      lambda m, f: "pass --history STEPS or use --engine recursive"),

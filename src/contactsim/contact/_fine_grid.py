@@ -19,9 +19,22 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import Delaunay
 
+from .._memory import available_memory
 from ._grid import ContactGrid
 
-__all__ = ["FineGrid", "fine_grid", "interpolation_matrix", "holdout_error"]
+__all__ = ["FineGrid", "fine_grid", "interpolation_matrix", "holdout_error", "check_grid_mm"]
+
+#: memory of a fine-grid set-up per cell of the grid's rectangle, bytes: the point
+#: location's arrays (~70 B), the tread layer's kernel at every offset (4 cells) with its
+#: temporaries and transforms (~600 B), the two operators and the solver's vectors
+#: (~300 B); an upper estimate (the whole process rose by 633 B a cell at 0.25 mm)
+SETUP_BYTES_PER_CELL = 1024
+
+
+def check_grid_mm(grid_mm: float) -> None:
+    """Refuse a grid spacing that is not a finite number > 0 (mm)."""
+    if not (np.isfinite(grid_mm) and grid_mm > 0):
+        raise ValueError(f"grid_mm must be finite and > 0 (mm), got {grid_mm}")
 
 
 def _locate(tri: Delaunay, pts: np.ndarray, chunk: int = 2048) -> tuple[np.ndarray, np.ndarray]:
@@ -232,8 +245,7 @@ def fine_grid(grid: ContactGrid, grid_mm: float, margin_mm: float = 5.0) -> Fine
     margin_mm : float
         Margin around the static patch's bounding box, mm (clipped to the nodes' hull).
     """
-    if not (np.isfinite(grid_mm) and grid_mm > 0):
-        raise ValueError(f"grid_mm must be finite and > 0 (mm), got {grid_mm}")
+    check_grid_mm(grid_mm)
     h = float(grid_mm) * 1e-3
     _check_2d(grid.xy)
     patch = grid.xy[grid.f0 > 0] if grid.is_loaded else grid.xy
@@ -241,6 +253,14 @@ def fine_grid(grid: ContactGrid, grid_mm: float, margin_mm: float = 5.0) -> Fine
     hi = np.minimum(patch.max(axis=0) + margin_mm * 1e-3, grid.xy.max(axis=0))
     nx = int(np.floor((hi[0] - lo[0]) / h + 1e-9)) + 1
     ny = int(np.floor((hi[1] - lo[1]) / h + 1e-9)) + 1
+    need, free = SETUP_BYTES_PER_CELL * float(nx) * float(ny), available_memory()
+    if free is not None and need > 0.8 * free:  # before anything of that size is allocated
+        finest = grid_mm * np.sqrt(need / (0.8 * free))
+        raise ValueError(
+            f"a {grid_mm:g} mm grid over the patch has {nx} x {ny} cells and its set-up needs "
+            f"about {need / 1024**3:.3g} GiB, but {free / 1024**3:.3g} GiB is free: use "
+            f"grid_mm >= {finest:.3g}"
+        )
     cx, cy = 0.5 * (lo + hi)
     x = cx + (np.arange(nx) - 0.5 * (nx - 1)) * h
     y = cy + (np.arange(ny) - 0.5 * (ny - 1)) * h

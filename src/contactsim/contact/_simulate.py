@@ -294,6 +294,9 @@ def prepare_fine_grid(
         raise ValueError(f"grid_mm runs a fixed axle only (axle='fixed'), got {axle!r}")
     if deflection is not None:
         raise ValueError("grid_mm presses a basis by load= (N), not deflection=")
+    from ._fine_grid import check_grid_mm
+
+    check_grid_mm(grid_mm)  # before dt auto divides by it
     speed = kw["speed_kmh"] / 3.6 if kw.get("speed_kmh") is not None else getattr(tyre, "speed", 0)
     auto = isinstance(dt, str) and dt == "auto"
     dt = resolve_dt(dt, float(speed))
