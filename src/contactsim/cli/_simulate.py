@@ -654,8 +654,6 @@ def _fine_handler(args) -> int:
         raise CLIError(f"--grid-mm runs a fixed axle only: drop --axle {args.axle}")
     rrd = _check_outputs(args)
     install_handlers()
-    import time
-
     now = ["fine-grid set-up"]
     shown = {"kind": None, "at": 0.0}
 

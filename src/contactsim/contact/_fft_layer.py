@@ -102,24 +102,33 @@ class FFTLayer:
         """Self-influence of a cell, m/N (the same at every grid point)."""
         return float(self.kernel[self.nx - 1, self.ny - 1])
 
+    def _convolve(self, rb: np.ndarray, cb: np.ndarray, kh: np.ndarray) -> np.ndarray:
+        """The layer's displacements (nx, Py) of the forces in ``rb`` (nx, Py; columns
+        ``ny:`` zero), ``cb`` a complex work array of the padded spectrum's shape.
+
+        rfft2 / irfft2 of the zero-padded field, pruned: the padded rows are zero on the
+        way in and not wanted on the way out, so the row transforms run over the nx data
+        rows only (the same sums as the full transforms; 0.74 against 1.35 ms at 1 mm,
+        119 x 138 padded to 240 x 288)."""
+        Py, nx, w = self.shape_padded[1], self.nx, self.workers
+        cb[:nx] = sfft.rfft(rb, axis=1, workers=w)
+        cb[nx:] = 0.0
+        A = sfft.fft(cb, axis=0, workers=w, overwrite_x=True)
+        A *= kh
+        b = sfft.ifft(A, axis=0, workers=w, overwrite_x=True)[:nx]
+        return sfft.irfft(b, n=Py, axis=1, workers=w)
+
     def apply(self, p: np.ndarray) -> np.ndarray:
         """Displacements ``C p`` (m) on the grid of the forces ``p`` (N), both (nx, ny)."""
-        # rfft2 / irfft2 of the zero-padded field, pruned: the padded rows are zero on the
-        # way in and not wanted on the way out, so the row transforms run over the nx data
-        # rows only (the same sums as the full transforms; 0.74 against 1.35 ms at 1 mm,
-        # 119 x 138 padded to 240 x 288)
-        Px, Py = self.shape_padded
-        w = self.workers
-        a = sfft.rfft(np.asarray(p, dtype=float), n=Py, axis=1, workers=w)
-        A = sfft.fft(a, n=Px, axis=0, workers=w, overwrite_x=True)
-        A *= self._khat
-        b = sfft.ifft(A, axis=0, workers=w, overwrite_x=True)[: self.nx]
-        return sfft.irfft(b, n=Py, axis=1, workers=w)[:, : self.ny]
+        rb = np.zeros((self.nx, self.shape_padded[1]))
+        rb[:, : self.ny] = p
+        cb = np.empty(self._khat.shape, complex)
+        return self._convolve(rb, cb, self._khat)[:, : self.ny]
 
     def apply_masked(self, v: np.ndarray, mask: np.ndarray, single: bool = False) -> np.ndarray:
         """``(C p)[mask]`` (m) for the forces ``v`` (N) on the cells ``mask`` of the
-        (nx, ny) grid (zero elsewhere): :meth:`apply` without its temporaries (the
-        scatter, the zero-padded copies); the same sums.
+        (nx, ny) grid (zero elsewhere): :meth:`apply` on the layer's own work arrays, with
+        flat indices for the scatter and the gather; the same sums.
 
         ``single=True`` transforms in single precision (relative error about 1e-7 of the
         largest displacement; returned as float64), for products whose error the caller
@@ -127,22 +136,15 @@ class FFTLayer:
 
         Not re-entrant: the layer's work arrays are shared between calls.
         """
-        Px, Py = self.shape_padded
-        nx, w = self.nx, self.workers
         if mask is not self._last_mask:  # another cell set: clear the old one's values
             for rb, _, _ in self._work.values():
                 rb[:] = 0.0
             self._last_mask = mask
             i, j = np.nonzero(mask)  # flat indices: 2.5x faster than the boolean mask
-            self._idx = i * Py + j
+            self._idx = i * self.shape_padded[1] + j
         rb, cb, kh = self._work[bool(single)]
         rb.reshape(-1)[self._idx] = v  # the rest (other cells, padded columns) stays 0
-        cb[:nx] = sfft.rfft(rb, axis=1, workers=w)
-        cb[nx:] = 0.0
-        A = sfft.fft(cb, axis=0, workers=w, overwrite_x=True)
-        A *= kh
-        b = sfft.ifft(A, axis=0, workers=w, overwrite_x=True)[:nx]
-        out = sfft.irfft(b, n=Py, axis=1, workers=w).reshape(-1)[self._idx]
+        out = self._convolve(rb, cb, kh).reshape(-1)[self._idx]
         return out.astype(float) if single else out
 
     def dense(self) -> np.ndarray:

@@ -37,16 +37,23 @@ def check_grid_mm(grid_mm: float) -> None:
         raise ValueError(f"grid_mm must be finite and > 0 (mm), got {grid_mm}")
 
 
-def _locate(tri: Delaunay, pts: np.ndarray, chunk: int = 2048) -> tuple[np.ndarray, np.ndarray]:
-    """Simplex of each point and its barycentric coordinates, by testing every triangle
-    (vectorised; ``Delaunay.find_simplex`` walks very slowly on the FE tread nodes, whose
-    regular rows make many co-circular points). -1 for points outside the hull."""
+def _triangles(tri: Delaunay):
+    """Corners ``a, b, c`` (nt, 2) of the triangles, twice their signed areas ``det``, and
+    the indices of the non-degenerate ones."""
     xy = tri.points
     S = tri.simplices
     a, b, c = xy[S[:, 0]], xy[S[:, 1]], xy[S[:, 2]]
     det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
-    good = np.abs(det) > 1e-14 * np.max(np.abs(det))
-    a, b, c, det, idx = a[good], b[good], c[good], det[good], np.flatnonzero(good)
+    good = np.flatnonzero(np.abs(det) > 1e-14 * np.max(np.abs(det)))
+    return a, b, c, det, good
+
+
+def _locate(tri: Delaunay, pts: np.ndarray, chunk: int = 2048) -> tuple[np.ndarray, np.ndarray]:
+    """Simplex of each point and its barycentric coordinates, by testing every triangle
+    (vectorised; ``Delaunay.find_simplex`` walks very slowly on the FE tread nodes, whose
+    regular rows make many co-circular points). -1 for points outside the hull."""
+    a, b, c, det, idx = _triangles(tri)
+    a, b, c, det = a[idx], b[idx], c[idx], det[idx]
     simp = np.full(pts.shape[0], -1, np.int64)
     bary = np.zeros((pts.shape[0], 3))
     for s0 in range(0, pts.shape[0], chunk):
@@ -75,11 +82,7 @@ def _locate_regular(tri: Delaunay, x: np.ndarray, y: np.ndarray) -> tuple[np.nda
     O(points x triangles) (0.1 mm on builtin:fe3d: 1.7 M points, 0.9 k triangles). The
     same formulas and the same choice on shared edges (the first triangle with the
     largest smallest coordinate)."""
-    xy = tri.points
-    S = tri.simplices
-    a, b, c = xy[S[:, 0]], xy[S[:, 1]], xy[S[:, 2]]
-    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
-    good = np.flatnonzero(np.abs(det) > 1e-14 * np.max(np.abs(det)))
+    a, b, c, det, good = _triangles(tri)
     nx, ny = x.size, y.size
     simp = np.full(nx * ny, -1, np.int64)
     bary = np.zeros((nx * ny, 3))

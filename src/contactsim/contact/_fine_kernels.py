@@ -3,7 +3,7 @@
 Each Polonsky-Keer iteration of :func:`._fine_lcp._pk` does about twenty elementwise
 passes over the grid's candidates around its operator products; at 1 mm (16,422
 candidates) they cost about 0.2 ms per iteration as separate NumPy calls. Here they are
-four private ``@njit`` kernels, each with a NumPy twin of the same arguments and results
+five private ``@njit`` kernels, each with a NumPy twin of the same arguments and results
 (``KERNELS`` and ``TWINS``; the tests run the solver with both).
 
 - ``natural(d, f, g)``: the natural residual ``max_i |min(d_i f_i, g_i)|``, m.

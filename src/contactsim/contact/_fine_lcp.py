@@ -117,29 +117,33 @@ class FineOperator:
             return 0.0
         return self.layer.apply_masked(f, self._mask, single)
 
+    def _structure(self, M: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """``W M W^T f`` (m) for one of the FE nodes' compliances ``M``."""
+        return self.W @ (M @ (self.Wt @ f))
+
     def sym(self, f: np.ndarray) -> np.ndarray:
         """Symmetric part ``S f`` (m) of the forces ``f`` (N)."""
-        return self.W @ (self.S_fe @ (self.Wt @ f)) + self._layer(f)
+        return self._structure(self.S_fe, f) + self._layer(f)
 
     def skew(self, f: np.ndarray) -> np.ndarray:
         """Skew part ``K f`` (m)."""
         if self.K_fe is None:
             return np.zeros_like(f)
-        return self.W @ (self.K_fe @ (self.Wt @ f))
+        return self._structure(self.K_fe, f)
 
     def __call__(self, f: np.ndarray) -> np.ndarray:
         """``C f`` (m)."""
-        return self.W @ (self.C_fe @ (self.Wt @ f)) + self._layer(f)
+        return self._structure(self.C_fe, f) + self._layer(f)
 
     def direction(self, t: np.ndarray) -> np.ndarray:
         """``C t`` (m) with the layer in single precision (about 1e-7 relative), for the
         CG's search directions: the gaps they update are recomputed in double precision
         before a solution is accepted (:func:`_pk`)."""
-        return self.W @ (self.C_fe @ (self.Wt @ t)) + self._layer(t, single=True)
+        return self._structure(self.C_fe, t) + self._layer(t, single=True)
 
     def sym_direction(self, t: np.ndarray) -> np.ndarray:
         """``S t`` (m) as :meth:`direction`."""
-        return self.W @ (self.S_fe @ (self.Wt @ t)) + self._layer(t, single=True)
+        return self._structure(self.S_fe, t) + self._layer(t, single=True)
 
     def dense(self) -> np.ndarray:
         """The dense matrix ``C`` (n, n), m/N (tests and the dense comparison only)."""
@@ -281,9 +285,9 @@ def pcg_lcp(
     precondition : bool
         Precondition the CG (:class:`._fine_precond.FinePreconditioner`, built on the
         operator's first use); the solution meets the same stopping rule either way. Off
-        by default: on builtin:fe3d it halves the iterations (1 mm: 15.4 against 26.0)
-        but costs as much as it saves (1 mm: 52 against 47 ms/step; 0.5 mm: 226 against
-        231).
+        by default: on builtin:fe3d it halves the iterations (1 mm: 15.3 against 24.9)
+        but costs as much as it saves (1 mm: 50 against 41 ms/step; 0.5 mm: 251 against
+        242; docs/fine-grid.md).
     """
     q = np.asarray(q, float)
     n = q.size
