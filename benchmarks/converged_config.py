@@ -10,7 +10,9 @@ curated 2D map ``sma-0-11-map`` (SMA 0/11, 3 m x 160 mm, 1 mm cells, seed 101). 
 - ``g2-1d``  the 2 mm grid over the 1D profile ``sma-0-11`` (laterally uniform);
 - ``g2-s102``, ``g2-s103``  the 2 mm grid over two more maps of the same preset and size,
   seeds 102 and 103 (the seed-to-seed spread of the bands);
-- ``nodes``  the FE contact nodes over the 1D profile: the main job of 0.4 (the "before").
+- ``nodes``  the FE contact nodes over the 1D profile: the main job of 0.4 (the "before");
+- ``g1-dt2``, ``g1-dt05``  the 1 mm grid at twice and half its dt auto (9e-5 and
+  2.25e-5 s: two cells and half a cell of road a step), the time step's convergence.
 
 Each run is saved as ``<runs>/<name>.h5`` (tens of MB each at 2 mm, so not in the
 repository) and skipped when that file exists (``--rerun`` redoes it); the table is made
@@ -33,9 +35,11 @@ from pathlib import Path
 
 import numpy as np
 
-RUNS = ("g2", "g1", "g05", "g2-1d", "g2-s102", "g2-s103", "nodes")
+RUNS = ("g2", "g1", "g05", "g2-1d", "g2-s102", "g2-s103", "nodes", "g1-dt2", "g1-dt05")
 #: grid spacing of each regular-grid run, mm
-SPACING_MM = {"g1": 1.0, "g05": 0.5}
+SPACING_MM = {"g1": 1.0, "g05": 0.5, "g1-dt2": 1.0, "g1-dt05": 1.0}
+#: the time step of the runs not on dt auto, s: two cells and half a cell a step at 1 mm
+DT_S = {"g1-dt2": 2 * 1e-3 / (80 / 3.6), "g1-dt05": 0.5 * 1e-3 / (80 / 3.6)}
 
 
 def _road(name: str):
@@ -65,6 +69,8 @@ def _run(name: str, duration: float, path: Path) -> float:
     from contactsim import simulate
 
     kw = {} if name == "nodes" else {"grid_mm": SPACING_MM.get(name, 2.0), "tread": "viscoelastic"}
+    if name in DT_S:  # two cells a step is what the study asks of the grid's dt rule
+        kw.update(dt=DT_S[name], allow_coarse_dt=True)
     t0 = time.perf_counter()
     res = simulate(
         "builtin:fe3d",
@@ -149,6 +155,17 @@ def _table(rows: dict) -> list[str]:
         cell += [f"{d:+.1f}" if d is not None else "-" for d in diffs]
         cell.append(f"{spread:.1f}" if spread is not None else "-")
         lines.append(f"| {c} | " + " | ".join(cell) + " |")
+    dts = [n for n in ("g1-dt2", "g1", "g1-dt05") if n in rows]
+    if len(dts) == 3:  # the time step at 1 mm, against its finest
+        lines += ["", "The time step at 1 mm, dB re 1 N, and each against g1-dt05 (dt 2.25e-5 s):",
+                  "", "| band, Hz | g1-dt2 (9e-5 s) | g1 (4.5e-5 s) | g1-dt05 (2.25e-5 s) | "
+                  "g1-dt2 - g1-dt05 | g1 - g1-dt05 |", "|---|---|---|---|---|---|"]  # fmt: skip
+        for c in centres:
+            v = [levels[n].get(c) for n in dts]
+            if any(x is None for x in v):
+                continue
+            lines.append(f"| {c} | {v[0]:.1f} | {v[1]:.1f} | {v[2]:.1f} | "
+                         f"{v[0] - v[2]:+.2f} | {v[1] - v[2]:+.2f} |")  # fmt: skip
     return lines
 
 

@@ -68,10 +68,14 @@ def test_too_much_road_per_step_converges_no_band_in_dt():
     few = band_convergence([10.0], **dict(NODES, dt_s=1.1e-3 / V * 1.01))
     assert not few.flags[0]["dt"] and "mm a step" in few.reasons["dt"]
     assert band_convergence([10.0], **dict(NODES, dt_s=1.1e-3 / V * 0.99)).flags[0]["dt"]
-    # a regular grid: no more than one cell a step either
+    # a regular grid: no more than two cells a step (0.5 mm: 1 mm) ...
     reg = dict(NODES, grid="regular", spacing_m=0.5e-3, fe_spacing_m=4e-3)
-    assert not band_convergence([10.0], **dict(reg, dt_s=0.5e-3 / V * 1.01)).flags[0]["dt"]
-    assert band_convergence([10.0], **dict(reg, dt_s=0.5e-3 / V * 0.99)).flags[0]["dt"]
+    assert not band_convergence([10.0], **dict(reg, dt_s=1e-3 / V * 1.01)).flags[0]["dt"]
+    assert band_convergence([10.0], **dict(reg, dt_s=1e-3 / V * 0.99)).flags[0]["dt"]
+    # ... and no more than 2 mm (a 1.5 mm grid: 2 mm, not its two cells' 3 mm)
+    reg = dict(reg, spacing_m=1.5e-3)
+    assert not band_convergence([10.0], **dict(reg, dt_s=2e-3 / V * 1.01)).flags[0]["dt"]
+    assert band_convergence([10.0], **dict(reg, dt_s=2e-3 / V * 0.99)).flags[0]["dt"]
 
 
 def test_tread_is_converged_only_when_viscoelastic():

@@ -378,15 +378,17 @@ def test_regular_locate_is_the_brute_force_one():
     np.testing.assert_array_equal(b1[s1 >= 0], b2[s2 >= 0])
 
 
-def test_auto_dt_on_a_fine_grid_keeps_the_road_within_a_cell():
-    s = _system()  # 18 m/s: simulate's auto dt (1.1 mm / V) would move the road 1.1 mm
-    kw = dict(duration=1e-4, start="static", residual=_residual(s.grid.nc))
-    run = prepare_run(s, Egg(), grid_mm=1.0, **kw)
+def test_auto_dt_on_a_fine_grid_keeps_the_road_within_two_cells_and_2_mm():
+    s = _system()  # 18 m/s
+    kw = dict(duration=4e-4, start="static", residual=_residual(s.grid.nc))
+    run = prepare_run(s, Egg(), grid_mm=0.5, **kw)  # two cells: 1 mm a step
     assert run.params.dt_s == pytest.approx(1e-3 / s.speed, rel=1e-12)
-    run = prepare_run(s, Egg(), grid_mm=4.0, **kw)  # a coarse grid: simulate's auto dt
-    assert run.params.dt_s == pytest.approx(1.1e-3 / s.speed, rel=1e-12)
-    with pytest.raises(ValueError, match="allow_coarse_dt"):
-        prepare_run(s, Egg(), grid_mm=1.0, dt=1.1e-3 / s.speed, **kw)
+    run = prepare_run(s, Egg(), grid_mm=4.0, **kw)  # a coarse grid: the 1e-4 s cap (1.8 mm)
+    assert run.params.dt_s == pytest.approx(1e-4, rel=1e-12)
+    with pytest.raises(ValueError, match="allow_coarse_dt"):  # more than two cells
+        prepare_run(s, Egg(), grid_mm=0.5, dt=1.05e-3 / s.speed, **kw)
+    with pytest.raises(ValueError, match="allow_coarse_dt"):  # more than 2 mm
+        prepare_run(s, Egg(), grid_mm=4.0, dt=2.1e-3 / s.speed, **kw)
 
 
 def test_cli_grid_mm_names_its_phases(capsys, tmp_path):
@@ -397,8 +399,8 @@ def test_cli_grid_mm_names_its_phases(capsys, tmp_path):
     from contactsim.cli import main
 
     out = tmp_path / "f.h5"
-    rc = main(["simulate", "--grid-mm", "4", "--duration", "0.001", "--start", "static",
-               "--axle", "fixed", "--out", str(out)])  # fmt: skip
+    rc = main(["simulate", "--grid-mm", "4", "--duration", "0.001", "--dt", "5e-5",
+               "--start", "static", "--axle", "fixed", "--out", str(out)])  # fmt: skip
     err = capsys.readouterr().err
     assert rc == 0, err
     for phase in ("eigen-solve", "4 mm grid over the patch", "tread layer on the",

@@ -165,9 +165,9 @@ def test_spec_converged_sets_grid_and_tread_unless_given():
     assert CONVERGED_GRID_MM != 2.0
     assert o.grid.spacing_mm == 2.0 and o.tread.model == "auto"
     assert not run_options(load_spec(_spec()).options).grid.is_regular
-    # dt auto on a 1 mm grid: one cell of road a step at the highest speed, as simulate's
+    # dt auto on a 1 mm grid: two cells of road a step at the highest speed, as simulate's
     spec = load_spec(_spec(grid_mm=1, speed_kmh=[40, 80], dt="auto"))
-    assert spec.options["dt"] == pytest.approx(1e-3 / (80 / 3.6), rel=1e-12)
+    assert spec.options["dt"] == pytest.approx(2e-3 / (80 / 3.6), rel=1e-12)
 
 
 def test_spec_missing_required_and_bad_files(tmp_path):

@@ -43,3 +43,26 @@ def test_cli_number_accepts_auto_only_where_asked():
         number("s", low=0, auto=True)("fast")
     with pytest.raises(argparse.ArgumentTypeError):
         number("s", low=0)("auto")
+
+
+def test_grid_auto_dt_two_cells_and_two_mm_a_step_whole_cells():
+    from contactsim.contact import grid_auto_dt
+
+    V = 80 / 3.6
+    # 1 mm at 80 km/h: two cells (2 mm) a step, 9e-5 s
+    assert grid_auto_dt(V, 1e-3) == pytest.approx(2e-3 / V, rel=1e-12)
+    # 0.5 mm: two cells (1 mm)
+    assert grid_auto_dt(V, 0.5e-3) == pytest.approx(1e-3 / V, rel=1e-12)
+    # 2 mm: 2 mm a step caps it to one cell
+    assert grid_auto_dt(V, 2e-3) == pytest.approx(2e-3 / V, rel=1e-12)
+    # 1.5 mm: 2 mm / V is 1.33 cells; whole cells round it down to one, without to 2 mm
+    assert grid_auto_dt(V, 1.5e-3) == pytest.approx(1.5e-3 / V, rel=1e-12)
+    assert grid_auto_dt(V, 1.5e-3, whole_cells=False) == pytest.approx(2e-3 / V, rel=1e-12)
+    # slow: the 1e-4 s cap, then a whole fraction of a cell (3 km/h on 0.5 mm: 0.083 cells
+    # -> 1/12 of a cell)
+    v = 3 / 3.6
+    dt = grid_auto_dt(v, 0.5e-3)
+    assert dt <= 1e-4 and (0.5e-3 / (v * dt)) == pytest.approx(round(0.5e-3 / (v * dt)))
+    assert grid_auto_dt(0.0, 1e-3) == 1e-4
+    with pytest.raises(ValueError, match="grid spacing"):
+        grid_auto_dt(V, 0.0)

@@ -263,8 +263,9 @@ def test_fe_node_grid_refuses_the_viscoelastic_layer_in_one_line():
 
 def test_dt_auto_moves_the_viscoelastic_layer_a_whole_fraction_of_a_cell():
     """dt auto with the viscoelastic layer: h / (m V), the largest such dt within the
-    elastic run's dt auto, so the history's interpolation weights cycle at the cell-passing
-    frequency (no note); the elastic run's dt auto is unchanged."""
+    elastic run's dt auto (two cells and 2 mm of road a step at most, 1e-4 s), so the
+    history's interpolation weights cycle at the cell-passing frequency (no note); the
+    elastic run's is the grid rule itself."""
     from contactsim.contact import prepare_run
 
     s, Egg, kw = _grid_case()
@@ -272,7 +273,7 @@ def test_dt_auto_moves_the_viscoelastic_layer_a_whole_fraction_of_a_cell():
     e = prepare_run(s, Egg(), **kw)
     v = prepare_run(s, Egg(), tread="viscoelastic", **kw)
     h, V = v.fine.spacing, v.params.speed_m_s
-    assert e.params.dt_s == pytest.approx(min(1e-4, 1.1e-3 / V, h / V), rel=1e-12)
+    assert e.params.dt_s == pytest.approx(min(1e-4, 2e-3 / V, 2 * h / V), rel=1e-12)
     m = V * v.params.dt_s / h
     assert 1 / m == pytest.approx(round(1 / m), abs=1e-9) and v.params.dt_s <= e.params.dt_s
     assert h / (V * (round(1 / m) - 1)) > e.params.dt_s  # the largest such dt

@@ -33,9 +33,14 @@ grid
 dt
     The road is read every ``V dt``; texture shorter than ``2 V dt`` aliases.
 
-    - ``V dt > 1.1 mm`` (:data:`ROAD_PER_STEP_MAX_M`; on a regular grid also ``V dt > h``):
-      no band (dt 1e-4 s at 80 km/h, 2.2 mm a step, was 5 dB off at 100 Hz and 14 dB at
-      794 Hz; on the 2 and 1 mm grids the force std changed 5x).
+    - FE contact nodes: ``V dt > 1.1 mm`` (:data:`ROAD_PER_STEP_MAX_M`): no band (dt 1e-4 s
+      at 80 km/h, 2.2 mm a step, was 5 dB off at 100 Hz and 14 dB at 794 Hz; on the 2 and
+      1 mm grids of that study the force std changed 5x).
+    - regular grid: ``V dt > min(2 h, 2 mm)`` (:data:`ROAD_PER_STEP_MAX_REGULAR_M`,
+      :data:`CELLS_PER_STEP_MAX`): no band. On the converged configuration two cells a
+      step at 1 mm (dt 9e-5 s, 2 mm) is within 0.45 dB of one cell up to the 2.5 kHz band
+      and 1.0 dB at 3.15 kHz (docs/convergence/converged.md); 2.2 mm a step is the bad case
+      above.
     - FE contact nodes: ``upper edge <= 1 / (16 dt)`` (:data:`DT_NODES_DIVISOR`; 1263 Hz at
       dt auto, 4.95e-5 s): dt 5e-5 s (1.1 mm a step) is within 1 dB of 2.5e-5 s up to the
       1 kHz band (upper edge 1/(17.8 dt)) and not at 1.25 kHz (1/(14.2 dt); 7-14 dB at
@@ -126,6 +131,10 @@ GRID_NODES_DIVISOR = 11.0
 GRID_REGULAR_DIVISOR = 4.0
 #: road moved per step above which no band is dt-converged, m
 ROAD_PER_STEP_MAX_M = 1.1e-3
+#: on a regular grid: road moved per step above which no band is dt-converged, m
+ROAD_PER_STEP_MAX_REGULAR_M = 2.0e-3
+#: on a regular grid: grid cells of road a step above which no band is dt-converged
+CELLS_PER_STEP_MAX = 2.0
 #: FE contact nodes: a band is dt-converged when its upper edge <= 1 / (this x dt)
 DT_NODES_DIVISOR = 16.0
 #: regular grid: a band is dt-converged when its upper edge <= 1 / (this x dt)
@@ -213,13 +222,15 @@ def criterion_limits(
             if regular
             else (f"the FE contact nodes ({s * 1e3:.3g} mm apart, passing at {V / s:.0f} Hz)")
         )
-        fix = "a finer --grid-mm" if regular else "a regular grid (--grid-mm)"
+        fix = "a finer --grid-mm" if regular else "the regular grid of --grid converged"
         why["grid"] = (
             f"grid: {what} resolve the road to V/({div:g} s) = {lim['grid']:.0f} Hz ({fix})"
         )
     # -- time step
     step = V * dt
-    cap = min(ROAD_PER_STEP_MAX_M, s) if regular else ROAD_PER_STEP_MAX_M
+    cap = ROAD_PER_STEP_MAX_M
+    if regular:
+        cap = min(ROAD_PER_STEP_MAX_REGULAR_M, CELLS_PER_STEP_MAX * s)
     if not (dt > 0 and known):
         lim["dt"], why["dt"] = 0.0, "dt: the time step or the speed is not recorded"
     elif step > cap * (1.0 + 1e-9):

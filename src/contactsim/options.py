@@ -55,6 +55,8 @@ __all__ = [
     "TyreOptions",
     "CONVERGED_GRID_MM",
     "DEFAULT_LOAD_N",
+    "NODES_LCP_TOL",
+    "REGULAR_LCP_TOL",
     "ImplausibleInputError",
     "check_plausible",
     "plausibility_rules",
@@ -151,10 +153,12 @@ class StepOptions:
     duration_s : float
         Simulated time after the start, s.
     dt_s : float or "auto"
-        Time step, s; ``"auto"``: ``min(1e-4 s, 1.1 mm / V)`` on the FE nodes, also no more
-        than one grid spacing of road per step on a regular grid (docs/convergence).
+        Time step, s; ``"auto"``: ``min(1e-4 s, 1.1 mm / V)`` on the FE nodes,
+        ``min(1e-4 s, 2 mm / V, 2 h / V)`` on a regular grid of spacing ``h``
+        (:func:`contactsim.contact.grid_auto_dt`, docs/convergence).
     allow_coarse_dt : bool
-        Knowingly let the road move more than one contact-grid spacing per step.
+        Knowingly let the road move more per step than the FE nodes' spacing (on a regular
+        grid: two cells or 2 mm).
     allow_unstable_dt : bool
         Run a dt above the stability limit of the discretised contact system.
     """
@@ -387,6 +391,16 @@ class LoadOptions:
         return self
 
 
+#: LCP tolerance on the FE contact nodes (relative natural residual): the direct solvers
+#: reach round-off in a few pivots, so they are asked for it
+NODES_LCP_TOL = 1e-12
+#: LCP tolerance on a regular grid: its projected CG pays for every decade (1 mm: 53
+#: against 32 CG iterations a step at 1e-10 and 1e-6) and 1e-6 moves the total force by
+#: less than 1e-4 of its std and no 1/3-octave band by 0.01 dB (converged configuration,
+#: benchmarks/lcp_tolerance.py, docs/convergence/lcp-tolerance.md)
+REGULAR_LCP_TOL = 1e-6
+
+
 @dataclass(frozen=True)
 class LCPOptions:
     """The non-penetration solve of every step.
@@ -395,21 +409,30 @@ class LCPOptions:
     ----------
     method : {"auto", "bpp", "pgs"}
         Solver on the FE nodes (:mod:`contactsim.contact._lcp`).
-    tol : float
-        Relative tolerance of the natural residual (floored at 1e-10 on a regular grid,
-        the FFT products' round-off).
+    tol : float, optional
+        Relative tolerance of the natural residual ``max |min(C_ii f_i, w_i)| / max|q|``;
+        None (default): :data:`NODES_LCP_TOL` on the FE contact nodes,
+        :data:`REGULAR_LCP_TOL` on a regular grid (:meth:`tol_for`). A regular grid floors
+        a given value at 1e-10 (the FFT products' round-off).
     max_iter : int, optional
         Iteration cap (pivoting iterations, Gauss-Seidel sweeps or CG iterations).
     """
 
     method: str = "auto"
-    tol: float = 1e-12
+    tol: float | None = None
     max_iter: int | None = None
 
     def __post_init__(self) -> None:
         _choice("lcp", "method", self.method, LCP_METHODS, "lcp method")
-        _number("lcp", "tol", self.tol, "(relative)")
+        _number("lcp", "tol", self.tol, "(relative)", optional=True)
         _number("lcp", "max_iter", self.max_iter, "of iterations", whole=True, optional=True)
+
+    def tol_for(self, kind: str) -> float:
+        """The tolerance a grid of ``kind`` ("nodes" or "regular") solves to: the given
+        one (floored at 1e-10 on a regular grid), else that grid's default."""
+        if kind == "regular":
+            return REGULAR_LCP_TOL if self.tol is None else max(float(self.tol), 1e-10)
+        return NODES_LCP_TOL if self.tol is None else float(self.tol)
 
 
 @dataclass(frozen=True)

@@ -388,7 +388,7 @@ def _stage_static(s: _Setup) -> None:
     """The static contact at the prescribed load on the road under the patch (and the ramp
     start's forces, rates and modal state at t = 0)."""
     o, system, grid = s.opts, s.system, s.system.grid
-    load, deflection, tol = o.load.load_N, o.load.deflection_m, o.lcp.tol
+    load, deflection, tol = o.load.load_N, o.load.deflection_m, o.lcp.tol_for("nodes")
     Ct, Cst = s.Ct, s.Cst
 
     def solve_static(h):
@@ -476,7 +476,8 @@ def _stage_step(s: _Setup) -> None:
                 f"({s.hist_len + 1} lags x {system.grid.nc}^2): pass history= (steps) or use "
                 "the recursive engine"
             )
-    s.lcp_args, s.lcp_state = lcp_groups(C, code, o.lcp.tol, o.lcp.max_iter, s.f_s.copy())
+    tol = o.lcp.tol_for("nodes")
+    s.lcp_args, s.lcp_state = lcp_groups(C, code, tol, o.lcp.max_iter, s.f_s.copy())
     ctd = np.ascontiguousarray(np.diag(s.Ct))
     grid = system.grid
     u_off = np.zeros(grid.nc) if system.u_offset is None else system.u_offset
@@ -612,6 +613,7 @@ def _stage_params(s: _Setup) -> RunParams:
         load=_resolved_load(o, s.load_N),
         engine=replace(o.engine, history_steps=int(s.hist_len) if engine != "recursive" else None),
         tyre=replace(o.tyre, residual="off" if s.Cres is None else "auto"),
+        lcp=replace(o.lcp, tol=o.lcp.tol_for("nodes")),
     )
     return RunParams(
         tyre=system.name,

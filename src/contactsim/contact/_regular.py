@@ -57,7 +57,7 @@ from ._run import Run, as_road
 from ._start import RunInRoad, run_in_steps, run_in_time
 from ._static import static_compliance
 from ._system import contact_system
-from ._timestep import resolve_dt
+from ._timestep import GRID_CELLS_PER_STEP, GRID_ROAD_STEP, grid_auto_dt, resolve_dt
 from ._tread import resolve_residual
 from ._viscoelastic import GridLayer, LayerState, tread_prony
 
@@ -157,8 +157,9 @@ def prepare_regular(
 
     Notes
     -----
-    ``dt="auto"`` is ``min(1e-4 s, 1.1 mm / V, spacing / V)``: no more than one grid
-    spacing of road per step. The time step is checked as on the FE nodes
+    ``dt="auto"`` is ``min(1e-4 s, 2 mm / V, 2 spacing / V)``: no more than two grid
+    cells and 2 mm of road per step (:func:`._timestep.grid_auto_dt`). The time step is
+    checked as on the FE nodes
     (:func:`~contactsim.contact._stability.check_time_step`), on the FE contact nodes under
     the grid's static contact set joined with the model's flat-road footprint, with the FE
     nodes' own compliance (modes + residual) and without the grid's tread layer: the layer
@@ -259,7 +260,7 @@ class _GridSetup:
 
 def _grid_stage_system(s: _GridSetup, tyre, road, speed_kmh) -> None:
     """The contact system at its speed, the road, the load rule, the time step (no more
-    than one grid spacing of road per step under ``"auto"``), the road's coverage and the
+    than two grid cells of road per step under ``"auto"``), the road's coverage and the
     axle model."""
     o = s.opts
     s.grid_mm = float(o.grid.spacing_mm)
@@ -277,16 +278,17 @@ def _grid_stage_system(s: _GridSetup, tyre, road, speed_kmh) -> None:
     V, h = float(system.speed), s.grid_mm * 1e-3
     dt = resolve_dt(o.steps.dt_s, V)
     if o.steps.auto_dt and V > 0:
-        dt = min(dt, h / V)  # no more than one grid spacing per step
-        if o.tread.model == "viscoelastic":
-            # a whole fraction of a cell a step, h / (m V): the viscoelastic layer's history
-            # is then read with weights that cycle at the cell-passing frequency V / h
-            # (_viscoelastic.GridLayer), not at a fraction of it inside the bands
-            dt = h / (V * math.ceil(h / (V * dt) * (1 - 1e-12)))
-    if not o.steps.allow_coarse_dt and V * dt > h * (1 + 1e-9):
+        # at most two cells and 2 mm of road a step (_timestep.grid_auto_dt); with the
+        # viscoelastic tread a whole number of cells (or a whole fraction of one), so that
+        # its history is read at whole-cell shifts (_viscoelastic.GridLayer), not with
+        # weights that cycle at a fraction of the cell-passing frequency inside the bands
+        dt = grid_auto_dt(V, h, whole_cells=o.tread.model == "viscoelastic")
+    most = min(GRID_CELLS_PER_STEP * h, GRID_ROAD_STEP)
+    if not o.steps.allow_coarse_dt and V * dt > most * (1 + 1e-9):
         raise ValueError(
-            f"dt = {dt:.4g} s moves the road {V * dt * 1e3:.3g} mm per step, more than the "
-            f"{s.grid_mm:g} mm grid: use dt <= {h / V:.3g} s or pass "
+            f"dt = {dt:.4g} s moves the road {V * dt * 1e3:.3g} mm per step, more than "
+            f"{most * 1e3:.3g} mm (two cells of the {s.grid_mm:g} mm grid, at most 2 mm: "
+            f"docs/convergence/converged.md): use dt <= {most / V:.3g} s or pass "
             "allow_coarse_dt=True (--allow-coarse-dt)"
         )
     s.dt = dt
@@ -304,8 +306,8 @@ def _grid_stage_system(s: _GridSetup, tyre, road, speed_kmh) -> None:
         raise ImplausibleInputError(
             f"a {s.grid_mm:g} mm regular grid is coarser than the FE contact nodes "
             f"({g.spacing * 1e3:.3g} mm apart): it resolves less than they do; use a spacing "
-            f"below {1.5 * g.spacing * 1e3:.3g} mm, or the FE nodes (grid 'nodes': drop grid_mm, "
-            "--grid-mm), or pass allow_implausible=True (--allow-implausible)"
+            f"below {1.5 * g.spacing * 1e3:.3g} mm, or the FE nodes (grid 'nodes': drop grid_mm; "
+            "--grid nodes), or pass allow_implausible=True (--allow-implausible)"
         )
     s.axle = o.axle.model or ("suspension" if system.rim is not None else "fixed")
     if s.axle == "suspension" and system.rim is None:
@@ -359,7 +361,7 @@ def _grid_stage_grid(s: _GridSetup) -> None:
         if not g.is_loaded:
             raise ValueError("an unloaded basis needs load= (N) on a regular grid")
         s.load = float(s.f0.sum())
-    s.lcp_tol = max(float(o.lcp.tol), 1e-10)
+    s.lcp_tol = o.lcp.tol_for("regular")
     op_stat = FineOperator(fg, C_stat, s.layer)
     stat = _Solver(op_stat, "pcg", min(s.lcp_tol, 1e-10), o.lcp.max_iter, o.grid.precondition)
     h0 = _heights(s.road_in, fg.xy, 0.0, system.speed, s.xi_in)

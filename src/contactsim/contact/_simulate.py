@@ -43,8 +43,10 @@ def simulate(
     dt : float or "auto"
         Time step, s. ``"auto"`` (default): ``min(1e-4 s, 1.1 mm / V)``, the step at which
         the convergence study puts the band levels within 1 dB up to 1 kHz on texture
-        (5e-5 s at 80 km/h; :mod:`contactsim.contact._timestep`, docs/convergence). Must
-        satisfy ``V dt <= contact grid spacing`` unless ``allow_coarse_dt``.
+        (5e-5 s at 80 km/h; :mod:`contactsim.contact._timestep`, docs/convergence); on a
+        regular grid ``min(1e-4 s, 2 mm / V, 2 grid_mm / V)`` (9e-5 s at 1 mm, 80 km/h).
+        Must satisfy ``V dt <=`` the FE nodes' spacing (on a regular grid two cells, at most
+        2 mm) unless ``allow_coarse_dt``.
     engine : {"recursive", "direct", "table"}
         ``recursive`` (default): exact FOH recursion of the modal states. ``direct``:
         convolution of the force history with Eq. (26) evaluated on demand. ``table``:
@@ -76,7 +78,8 @@ def simulate(
     lcp : {"auto", "bpp", "pgs"}
         Contact solver (:mod:`contactsim.contact._lcp`).
     lcp_tol, lcp_max_iter : float, int
-        LCP relative tolerance and iteration cap.
+        LCP relative tolerance (default None: 1e-12 on the FE nodes, 1e-6 on a regular
+        grid, :meth:`contactsim.options.LCPOptions.tol_for`) and iteration cap.
     allow_coarse_dt : bool
         Knowingly allow ``V dt`` larger than the contact grid spacing.
     chunk : int
@@ -120,7 +123,8 @@ def simulate(
         Solve the contact on a regular grid of this spacing (mm) over the static patch
         instead of the FE contact nodes (docs/fine-grid.md): matrix-free, with a sub-node
         tread layer (``layer_thickness``, m), the same axle, start and result as on the FE
-        nodes; its LCP tolerance is ``max(lcp_tol, 1e-10)`` (the FFT products' round-off).
+        nodes; its LCP tolerance is ``max(lcp_tol, 1e-10)`` (the FFT products' round-off),
+        1e-6 by default (docs/convergence/lcp-tolerance.md).
         None (default): the FE-node grid.
     alpha, beta, damping_form, rolling_radius, cache
         How the rolling tyre is built: Rayleigh coefficients (1/s, s), damping form,

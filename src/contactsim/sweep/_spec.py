@@ -363,11 +363,15 @@ def load_spec(
         from ..contact import auto_dt
 
         # one time axis for every case: simulate's default at the sweep's highest speed
-        # (on a regular grid also no more than one cell of road a step, as simulate's)
+        # (on a regular grid its grid rule, as simulate's: contact.grid_auto_dt)
         vmax = max(speeds) / 3.6
         options["dt"] = auto_dt(vmax)
         if options.get("grid_mm") is not None and vmax > 0:
-            options["dt"] = min(options["dt"], float(options["grid_mm"]) * 1e-3 / vmax)
+            from ..contact import grid_auto_dt
+
+            visco = options["tread"] == "viscoelastic"
+            h = float(options["grid_mm"]) * 1e-3
+            options["dt"] = grid_auto_dt(vmax, h, whole_cells=visco)
     if options["duration"] < options["dt"]:
         raise SpecError(
             f"sweep spec: duration {options['duration']} s is shorter than one step dt = "
