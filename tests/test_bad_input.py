@@ -660,23 +660,29 @@ IGNORED_OPTIONS = {
     "simulate-rrd-and-no-rrd": (
         ["simulate", "--no-rrd", "--rrd", "@tmp/x.rrd"], ["--rrd FILE", "--no-rrd", "drop one"]),
     "simulate-history-of-the-recursive-engine": (
-        ["simulate", "--history", "500"], ["--history is the convolution length",
+        ["simulate", "--grid", "nodes", "--history", "500"], ["--history is the convolution length",
                                            "add --engine direct"]),
     "simulate-precision-of-a-convolution-engine": (
-        ["simulate", "--engine", "table", "--precision", "single"],
+        ["simulate", "--grid", "nodes", "--engine", "table", "--precision", "single"],
         ["--precision is the storage of the recursive engine", "--engine table stores none"]),
     "simulate-suspension-with-a-fixed-axle": (
         ["simulate", "--axle", "fixed", "--suspension-stiffness-n-m", "5e4"],
         ["--suspension-stiffness-n-m sets the suspension", "--axle fixed"]),
     "simulate-tread-modulus-without-an-elastic-tread": (
-        ["simulate", "--tread", "none", "--tread-modulus-mpa", "10"],
+        ["simulate", "--grid", "nodes", "--tread", "none", "--tread-modulus-mpa", "10"],
         ["--tread-modulus-mpa is the modulus of an elastic tread", "--tread none has no layer"]),
     "simulate-tread-thickness-without-a-layer": (
         ["simulate", "--grid-mm", "2", "--tread-thickness-mm", "4"],
         ["--tread-thickness-mm is the layer of", "regular grid"]),
     "simulate-lcp-on-a-regular-grid": (
-        ["simulate", "--grid-mm", "2", "--lcp", "pgs"], ["--lcp chooses the solver on the FE",
-                                                         "projected CG"]),
+        ["simulate", "--grid-mm", "2", "--lcp", "pgs"], [
+            "--lcp pgs runs on the FE contact nodes only", "projected CG", "add --grid nodes"]),
+    "simulate-node-only-option-on-the-default-grid": (
+        ["simulate", "--engine", "direct"], [
+            "--engine direct runs on the FE contact nodes only", "add --grid nodes"]),
+    "simulate-grid-nodes-with-a-grid-spacing": (
+        ["simulate", "--grid", "nodes", "--grid-mm", "2"], [
+            "--grid-mm sets a regular grid", "--grid nodes runs the FE contact nodes"]),
     "view-port-without-web": (
         ["view", "--port", "9091", "@rrd"], ["--port is the web viewer's page", "add --web"]),
     "check-basis-n-plot-without-plot": (

@@ -398,7 +398,7 @@ CHANGES: dict[tuple[str, str], tuple] = {
     ("simulate", "--tread-spread"): (
         s_run_options, ["--tread", "viscoelastic", "--grid-mm", "2"], ["--tread-spread", "high"]),
     ("simulate", "--allow-unstable-dt"): (s_run_options, [], ["--allow-unstable-dt"]),
-    ("simulate", "--converged"): (s_run_options, [], ["--converged"]),
+    ("simulate", "--grid"): (s_run_options, [], ["--grid", "nodes"]),
     # -- eigen, green, campbell: their JSON or file (the unloaded ring)
     ("eigen", "--speed-kmh"): (s_eigen, [], ["--speed-kmh", "30"]),
     ("eigen", "--n"): (s_eigen, [], ["--n", "3"]),
@@ -510,26 +510,35 @@ RING_CHANGES = {
 #: nothing"); the option's own name is always among the words
 REFUSED: dict[tuple[str, str], list[tuple[list[str], list[str]]]] = {
     ("simulate", "--rrd"): [(["simulate", "--no-rrd", "--rrd", P("x.rrd")], ["--no-rrd"])],
-    ("simulate", "--history"): [(["simulate", "--history", "5"], ["--engine direct"])],
+    ("simulate", "--history"): [(["simulate", "--grid", "nodes", "--history", "5"],
+                                 ["--engine direct"])],
     ("simulate", "--precision"): [
-        (["simulate", "--engine", "direct", "--precision", "single"], ["--engine recursive"])],
+        (["simulate", "--grid", "nodes", "--engine", "direct", "--precision", "single"],
+         ["--engine recursive"])],
     ("simulate", "--unsprung-mass-kg"): [
         (["simulate", "--axle", "fixed", "--unsprung-mass-kg", "50"], ["--axle fixed"]),
-        (["simulate", "--start", "ramp", "--unsprung-mass-kg", "50"], ["--start ramp"])],
+        (["simulate", "--grid", "nodes", "--start", "ramp", "--unsprung-mass-kg", "50"],
+         ["--start ramp"])],
     ("simulate", "--suspension-stiffness-n-m"): [
         (["simulate", "--axle", "fixed", "--suspension-stiffness-n-m", "5e4"], ["--axle fixed"])],
     ("simulate", "--suspension-damping-n-s-m"): [
         (["simulate", "--axle", "fixed", "--suspension-damping-n-s-m", "3e3"], ["--axle fixed"])],
     ("simulate", "--tread-modulus-mpa"): [
-        (["simulate", "--tread", "none", "--tread-modulus-mpa", "10"], ["--tread none"]),
+        (["simulate", "--grid", "nodes", "--tread", "none", "--tread-modulus-mpa", "10"],
+         ["--tread none"]),
         (["simulate", "--tread", "viscoelastic", "--grid-mm", "2", "--tread-modulus-mpa", "10"],
          ["--tread-spread"])],
     ("simulate", "--tread-thickness-mm"): [
-        (["simulate", "--tread", "halfspace", "--tread-thickness-mm", "4"], ["--tread halfspace"]),
+        (["simulate", "--grid", "nodes", "--tread", "halfspace", "--tread-thickness-mm", "4"],
+         ["--tread halfspace"]),
         (["simulate", "--grid-mm", "2", "--tread-thickness-mm", "4"], ["regular grid"])],
     ("simulate", "--lcp"): [(["simulate", "--grid-mm", "2", "--lcp", "bpp"], ["regular grid"])],
     ("simulate", "--tread-spread"): [
-        (["simulate", "--tread-spread", "high"], ["--tread viscoelastic"])],
+        (["simulate", "--grid", "nodes", "--tread-spread", "high"], ["--tread viscoelastic"])],
+    ("simulate", "--converged"): [
+        (["simulate", "--grid", "nodes", "--converged"], ["--grid nodes"])],
+    ("simulate", "--grid"): [
+        (["simulate", "--grid", "nodes", "--grid-mm", "2"], ["--grid-mm"])],
     ("simulate", "--run-in"): [(["simulate", "--start", "static", "--run-in", "0.01"],
                                 ["start='rolling' only"])],
     ("simulate", "--deflection-mm"): [

@@ -46,14 +46,47 @@ def _options(argv):
     return args, run_options(args)
 
 
-def test_cli_converged_resolves_grid_tread_and_map():
-    args, o = _options(["--converged"])
-    assert o.grid.is_regular and o.grid.spacing_mm == CONVERGED_GRID_MM
-    assert o.tread.model == "viscoelastic" and args.road == "sma-0-11-map"
-    assert o == RunOptions(steps=o.steps, tyre=o.tyre, checks=o.checks).converged()
-    # without it: the FE nodes, the static-layer tread and the 1D profile
-    args, o = _options([])
+def test_cli_default_is_the_converged_configuration():
+    for argv in ([], ["--converged"], ["--grid", "converged"]):
+        args, o = _options(argv)
+        assert o.grid.is_regular and o.grid.spacing_mm == CONVERGED_GRID_MM
+        assert o.tread.model == "viscoelastic" and args.road == "sma-0-11-map"
+        assert o == RunOptions(steps=o.steps, tyre=o.tyre, checks=o.checks).converged()
+    # --grid nodes: the FE nodes, the static-layer tread and the 1D profile
+    args, o = _options(["--grid", "nodes"])
     assert not o.grid.is_regular and o.tread.model == "auto" and args.road == "sma-0-11"
+
+
+def test_line_builtins_are_the_built_in_rings():
+    """The CLI's default grid runs LINE_BUILTINS on their nodes without loading them: the
+    list is exactly the built-in tyres whose contact nodes lie on one line."""
+    from contactsim._models import builtin_loaders, resolve_model
+    from contactsim.cli._simulate import LINE_BUILTINS
+    from contactsim.contact import contact_nodes_span_area
+
+    lines = {n for n in builtin_loaders() if not contact_nodes_span_area(resolve_model(n))}
+    assert lines == set(LINE_BUILTINS)
+
+
+def test_cli_default_runs_a_ring_file_on_its_nodes(tmp_path, capsys):
+    """A tyre file whose contact nodes lie on one line, on the default grid: the FE nodes
+    (a note and a summary line say so), and node-only options apply; with --grid-mm it is
+    the one-line error of the regular grid."""
+    from contactsim import SimulationResult
+    from contactsim._models import resolve_model
+    from contactsim.cli import main
+
+    ring = tmp_path / "ring.h5"
+    resolve_model("builtin:ring-loaded").save(ring)
+    out = tmp_path / "r.h5"
+    rc = main(["simulate", "--tyre", str(ring), "--road", "sine:amp=0.2mm,wl=30mm",
+               "--duration", "0.002", "--engine", "direct", "--no-rrd",
+               "--out", str(out)])  # fmt: skip
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    assert "lie on one line" in cap.err and "FE contact nodes on one line" in cap.out
+    r = SimulationResult.load(out)
+    assert r.run_params.grid == "nodes" and r.run_params.engine == "direct"
 
 
 def test_cli_converged_takes_given_options_as_given():

@@ -202,11 +202,11 @@ def test_fine_run_flat_road_stays_static():
     s = _system()
     r = simulate(
         s, Egg(amp=0.0), duration=1e-3, grid_mm=4.0, residual=_residual(s.grid.nc),
-        start="static",
+        start="static", lcp_tol=1e-10,
     )  # fmt: skip
     assert np.max(np.abs(r.total_force - r.total_force[0])) < 1e-6 * r.total_force[0]
     # the grid's surface does not move on a flat road: the static start's displacement
-    # (to the LCP tolerance, as the total force above)
+    # (to the LCP tolerance asked, 1e-10, as the total force above)
     np.testing.assert_allclose(r.node_disp, r.node_disp[:1] + 0 * r.node_disp, rtol=1e-6)
 
 
@@ -246,10 +246,10 @@ def test_regular_grid_runs_the_rolling_start():
 @pytest.mark.parametrize(
     ("extra", "named"),
     [
-        (["--engine", "table"], "engine='table'"),
-        (["--tread", "winkler"], "tread='winkler'"),
-        (["--start", "ramp", "--axle", "fixed"], "start='ramp'"),
-        (["--precision", "single"], "precision='single'"),
+        (["--engine", "table"], "--engine table runs on the FE contact nodes only"),
+        (["--tread", "winkler"], "--tread winkler runs on the FE contact nodes only"),
+        (["--start", "ramp", "--axle", "fixed"], "--start ramp runs on the FE contact nodes"),
+        (["--precision", "single"], "--precision single runs on the FE contact nodes only"),
     ],
 )
 def test_cli_grid_mm_refuses_the_options_it_does_not_run(capsys, tmp_path, extra, named):
@@ -275,7 +275,7 @@ def test_cli_grid_mm_on_a_single_line_tyre_is_one_clear_line(capsys, tmp_path):
     err = capsys.readouterr().err
     assert rc == 2 and "Traceback" not in err, err
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and "lie on one line" in lines[0] and "--grid-mm" in lines[0]
+    assert len(lines) == 1 and "lie on one line" in lines[0] and "--grid nodes" in lines[0]
     assert not out.exists()
 
 

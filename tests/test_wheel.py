@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from contactsim.contact import auto_dt
-from contactsim.roads import CURATED, DEFAULT_ROAD
+from contactsim.contact import grid_auto_dt
+from contactsim.roads import CURATED, DEFAULT_ROAD, map_of
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -81,14 +81,17 @@ def test_wheel_installs_and_runs_outside_the_repo(tmp_path):
     assert Path(listed[DEFAULT_ROAD]).resolve().is_relative_to(venv_site.resolve())
 
     out = tmp_path / "run.h5"
-    p = _run([str(py), "-m", "contactsim", "simulate", "--duration", "0.01", "--out", str(out),
-              "--no-rrd", "--json", "--no-progress"], work, env, timeout=300)  # fmt: skip
+    # the main job's configuration (the converged 1 mm grid over the map), 10 ms of it
+    # after a 2 ms run-in
+    p = _run([str(py), "-m", "contactsim", "simulate", "--duration", "0.01", "--run-in", "0.002",
+              "--out", str(out), "--no-rrd", "--json", "--no-progress"], work, env,
+             timeout=300)  # fmt: skip
     summary = json.loads(p.stdout)
-    steps = round(0.01 / auto_dt(80 / 3.6))  # the default dt at the default 80 km/h
-    assert summary["steps"] == steps == 202 and not summary["interrupted"]
+    steps = round(0.01 / grid_auto_dt(80 / 3.6, 1e-3))  # the default dt at the default 80 km/h
+    assert summary["steps"] == steps == 111 and not summary["interrupted"]
     assert summary["mean_force_N"] > 0
     import h5py
 
     with h5py.File(out, "r") as f:  # the one typed record of the run
         rp = f["run_params"].attrs
-        assert rp["road"] == DEFAULT_ROAD and rp["tyre_spec"] == "builtin:fe3d"
+        assert rp["road"] == map_of(DEFAULT_ROAD) and rp["tyre_spec"] == "builtin:fe3d"

@@ -122,7 +122,7 @@ LETTERS = {"grid": "g", "dt": "t", "modes": "m", "tread": "r"}
 #: one-line legend of :data:`LETTERS`
 LEGEND = (
     "ok = converged in grid, time step, modes and tread; else the failing ones: "
-    "g grid, t time step, m modes, r tread (static elastic rubber)"
+    "g grid, t time step, m modes, r tread (its stiffness or compound spread)"
 )
 
 #: FE contact nodes: a band is grid-converged when its upper edge <= V / (this x spacing)

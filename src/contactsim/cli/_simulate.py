@@ -3,6 +3,7 @@ and figure) and print a summary. Speeds in km/h, deflections in mm; SI inside.""
 
 from __future__ import annotations
 
+import copy
 import math
 import sys
 import time
@@ -77,8 +78,9 @@ def register(subparsers) -> None:
         type=number("s", low=0, example="1e-4", auto=True),
         default="auto",
         help="time step, s (default auto: min(1e-4 s, 1.1 mm / speed), 5e-5 s at 80 km/h, "
-        "the step that keeps 1/3-octave levels within 1 dB to 1 kHz on texture, "
-        "docs/convergence)",
+        "the step that keeps 1/3-octave levels within 1 dB to 1 kHz on texture; on a "
+        "regular grid min(1e-4 s, 2 mm / speed, 2 cells / speed), 9e-5 s at 1 mm and "
+        "80 km/h, within 0.5 dB of half of it to 2.5 kHz; docs/convergence)",
     )
     p.add_argument(
         "--engine",
@@ -183,22 +185,30 @@ def register(subparsers) -> None:
         "(pgs) or auto (pgs when diagonally dominant)",
     )
     p.add_argument(
+        "--grid",
+        choices=GRID_CHOICES,
+        default="converged",
+        help="contact grid (default converged: the converged configuration of the "
+        "convergence study, docs/convergence/converged.md: a regular 1 mm grid over the "
+        "patch, the viscoelastic tread and the road's curated 2D map, sma-0-11 -> "
+        "sma-0-11-map; --grid-mm, --tread and --road given with it are taken as given; a "
+        "tyre whose contact nodes lie on one line, a ring, runs on them. nodes: the FE "
+        "contact nodes, a fast preview, about 15x faster: its bands above the node-passing "
+        "limit, its peak and its contact area are grid artefacts)",
+    )
+    p.add_argument(
         "--grid-mm",
         type=number("mm", low=0, example="2"),
         default=None,
-        help="solve the contact on a regular grid of this spacing (mm) over the patch, "
-        "matrix-free (docs/fine-grid.md): the same options, result file and viewer as "
-        "the FE nodes, the grid's forces kept at 200 frames; default: the FE contact nodes",
+        help="the regular grid's spacing, mm (default 1: the converged configuration; "
+        "docs/fine-grid.md): matrix-free, the same options, result file and viewer as the "
+        "FE nodes, the grid's forces kept at 200 frames",
     )
     p.add_argument(
         "--converged",
         action="store_true",
-        help="the converged configuration of the convergence study "
-        "(docs/convergence/converged.md): a regular 1 mm grid, the viscoelastic tread and "
-        "the road's curated 2D map (sma-0-11 -> sma-0-11-map); the main job takes about "
-        "7 min on 2 cores against 45 s on the FE nodes (a fast preview; --grid-mm 2 with "
-        "it: 2.6 min, within 1 dB of 1 mm in 9 of the 10 trusted bands). --grid-mm, "
-        "--tread and --road given with it are taken as given",
+        help="the converged configuration (the default, --grid converged; kept for "
+        "scripts of 0.5, refused with --grid nodes)",
     )
     p.add_argument(
         "--allow-implausible",
@@ -210,7 +220,8 @@ def register(subparsers) -> None:
     p.add_argument(
         "--allow-coarse-dt",
         action="store_true",
-        help="accept a step in which the road moves more than the contact grid spacing",
+        help="accept a step in which the road moves more than the FE contact nodes' "
+        "spacing (on a regular grid: more than two cells or 2 mm)",
     )
     # -- issue 10: start and time-step stability --
     p.add_argument(
@@ -395,14 +406,91 @@ def _refuse_unused_resolved(args, run) -> None:
             )
 
 
-def _apply_converged(args) -> None:
-    """``--converged``: the grid, the tread and the road of :meth:`RunOptions.converged`
-    and :func:`contactsim.roads.map_of`, each only where its own option was not given."""
-    if not getattr(args, "converged", False):
+#: ``--grid`` choices: the converged configuration (the default) or the FE contact nodes
+GRID_CHOICES = ("converged", "nodes")
+
+#: what the FE contact nodes alone run: (dest, the values that need them or None for any
+#: given value, what it is)
+_NODE_ONLY = (
+    ("engine", ("direct", "table"), "the regular grid steps the recursive engine"),
+    ("precision", ("single",), "the regular grid keeps its modal factors in float64"),
+    ("start", ("ramp",), "the ramp is derived for the FE nodes' road rates"),
+    ("steady_convective", None, "its offset lives on the FE nodes' basis"),
+    ("deflection_mm", None, "the regular grid is pressed by a load, --load-n"),
+    ("tread", ("winkler", "layer", "halfspace", "none"),
+     "the regular grid's tread is its own layer, --tread viscoelastic or auto"),
+    ("lcp", None, "the regular grid solves its LCP by projected CG"),
+    ("history", None, "the convolution engines' length; the regular grid steps the recursive "
+     "engine"),
+)  # fmt: skip
+
+
+def _grid_kind(args) -> str:
+    """``"converged"`` or ``"nodes"``: the grid this command runs, checked against the
+    options that choose it (``--grid``, ``--grid-mm``, ``--converged``)."""
+    grid = getattr(args, "grid", "converged")
+    if grid == "nodes":
+        clash = [o for o in ("grid_mm", "converged") if given(args, o)]
+        if clash:
+            raise CLIError(
+                f"{_names(clash)} {'sets' if len(clash) == 1 else 'set'} a regular grid; "
+                "--grid nodes runs the FE contact nodes: drop one"
+            )
+    return grid
+
+
+#: the built-in tyres whose contact nodes lie on one line (a ring): the default grid runs
+#: them on their nodes (tests check this against ``contact_nodes_span_area``)
+LINE_BUILTINS = ("builtin:ring", "builtin:ring-loaded")
+
+
+def _default_grid(args) -> bool:
+    """True when the grid is the default's (no ``--grid``, ``--grid-mm``, ``--converged``)."""
+    return _grid_kind(args) == "converged" and not given(args, "grid", "grid_mm", "converged")
+
+
+def _fallback_to_nodes(args, tyre=None) -> str | None:
+    """On the default grid, a tyre whose contact nodes lie on one line (a ring) runs on
+    them: sets ``args.grid`` to "nodes" and returns the line that says so (None when the
+    grid stays). ``tyre``: the loaded model; None decides from a built-in name alone."""
+    if not _default_grid(args):
+        return None
+    if tyre is None:
+        if str(args.tyre) not in LINE_BUILTINS:
+            return None
+    else:
+        from ..contact import contact_nodes_span_area
+
+        if contact_nodes_span_area(tyre):
+            return None
+    args.grid = "nodes"
+    return (
+        f"the tyre {args.tyre}'s contact nodes lie on one line (a ring model): a regular "
+        "grid interpolates between nodes spread in x and y, so this run is on the FE "
+        "contact nodes (--grid nodes); its bands are flagged by their limits as usual"
+    )
+
+
+def _apply_converged(args, defer_node_only: bool = False) -> None:
+    """``--grid converged`` (the default) and ``--converged``: the grid, the tread and the
+    road of :meth:`RunOptions.converged` and :func:`contactsim.roads.map_of`, each only
+    where its own option was not given; the options that run on the FE nodes only are
+    refused (not with ``defer_node_only``: a tyre file, whose contact nodes may lie on one
+    line, is not loaded yet)."""
+    if _grid_kind(args) != "converged":
         return
     from ..options import CONVERGED_GRID_MM
     from ..roads import map_of
 
+    for dest, values, what in () if defer_node_only else _NODE_ONLY:
+        v = getattr(args, dest)
+        if given(args, dest) and (values is None or v in values):
+            shown = flag(dest) if isinstance(v, bool) else f"{flag(dest)} {v}"
+            raise CLIError(
+                f"{shown} runs on the FE contact nodes only ({what}), and this run is on the "
+                "converged regular grid (the default): add --grid nodes (a fast preview) "
+                "or drop it"
+            )
     if args.grid_mm is None:
         args.grid_mm = CONVERGED_GRID_MM
     if not given(args, "tread"):
@@ -411,9 +499,9 @@ def _apply_converged(args) -> None:
         args.road = map_of(args.road)
 
 
-def run_options(args) -> RunOptions:  # noqa: F821
+def run_options(args, defer_node_only: bool = False) -> RunOptions:  # noqa: F821
     """The run's options from the command line: the one place where the CLI's units (mm,
-    MPa) become the options' SI fields."""
+    MPa) become the options' SI fields (``defer_node_only``: :func:`_apply_converged`)."""
     from ..options import (
         AxleOptions,
         CheckOptions,
@@ -428,7 +516,7 @@ def run_options(args) -> RunOptions:  # noqa: F821
         TyreOptions,
     )
 
-    _apply_converged(args)
+    _apply_converged(args, defer_node_only)
     if given(args, "tread_spread") and args.tread != "viscoelastic":
         raise CLIError(
             f"--tread-spread {args.tread_spread} applies to --tread viscoelastic only "
@@ -500,9 +588,20 @@ def _setup(args, phase: list[str]):
         shown.update(kind=kind, at=now)
         print(f"contactsim simulate: {text} ...", file=sys.stderr, flush=True)
 
-    options = run_options(args)
+    # the options are checked before the tyre is loaded (a refusal is one line, before
+    # any work); a tyre file on the default grid may still turn out to be a ring, whose
+    # contact nodes the regular grid cannot interpolate: it runs on them (and the options
+    # that need the FE nodes are refused only once that is known)
+    fallback = _fallback_to_nodes(args)
+    pending = _default_grid(args) and not str(args.tyre).startswith("builtin:")
+    options = run_options(copy.copy(args), defer_node_only=pending)
     step(f"loading tyre {args.tyre}")
     tyre = resolve_model(args.tyre)
+    if pending:
+        fallback = _fallback_to_nodes(args, tyre)
+    options = run_options(args)
+    if fallback is not None and not args.no_progress:
+        print(f"contactsim simulate: note: {fallback}", file=sys.stderr, flush=True)
     step("loading the contact LCP kernel (compiled once, then cached)")
     lcp_s = load_lcp_kernel()
     if lcp_s > 1.0 and not args.no_progress:
@@ -798,17 +897,45 @@ def _caveats(args, run, result, summary: dict) -> list[str]:
             what = "cell" if regular else "node"
             tone = f" (its {what}-passing tone V/s: {args.speed_kmh * KMH / spacing:.0f} Hz)"
         grid = f"the {rp.grid_mm:g} mm grid" if regular else "the FE-node grid"
-        out.append(
-            f"{share:.1%} of the force variance lies above the grid limit {glim:.0f} Hz, where "
-            f"{grid} is not converged{tone}: the std and the peak carry it, the band-limited "
-            "peak does not; the contact area falls with the spacing at every grid run so "
-            "far (docs/convergence/converged.md)"
+        nyquist = 0.5 / float(rp.dt_s)
+        area = (
+            "the contact area falls with the spacing at every grid run so far "
+            "(docs/convergence/converged.md)"
         )
+        if glim >= nyquist * (1 - 1e-9):
+            cells = args.speed_kmh * KMH * float(rp.dt_s) / spacing if spacing else 0.0
+            alias = (
+                "aliases to 0 Hz (a whole number of cells a step) and stays out of the std"
+                if cells >= 1 and abs(cells - round(cells)) < 1e-6
+                else "aliases into the resolved range: the std and the peak carry it"
+            )
+            passing = f", V/s = {args.speed_kmh * KMH / spacing:.0f} Hz," if spacing else ""
+            out.append(
+                f"{grid}'s limit {glim:.0f} Hz is at or above this run's Nyquist frequency "
+                f"{nyquist:.0f} Hz, so every resolved band is inside it; its passing "
+                f"tone{passing} {alias}; {area}"
+            )
+        else:
+            out.append(
+                f"{share:.1%} of the force variance lies above the grid limit {glim:.0f} Hz, "
+                f"where {grid} is not converged{tone}: the std and the peak carry it, the "
+                f"band-limited peak does not; {area}"
+            )
     if not regular:
-        out.append(
-            "FE contact nodes: a fast preview; --converged runs the texture-resolving grid "
-            "over the road's 2D map with the viscoelastic tread"
-        )
+        from ..contact import contact_nodes_span_area
+
+        if contact_nodes_span_area(run.system):
+            lim = f" above {glim:.0f} Hz (the node-passing limit)" if glim else ""
+            out.append(
+                f"FE contact nodes (--grid nodes): a fast preview; its peak, its contact area "
+                f"and its bands{lim} are grid artefacts; the default (--grid converged) runs "
+                "the texture-resolving grid over the road's 2D map with the viscoelastic tread"
+            )
+        else:
+            out.append(
+                "FE contact nodes on one line (a ring model): no regular grid fits them; the "
+                "bands' flags say how far this run is converged"
+            )
     if regular and getattr(run.road, "is_2d", True) is False:
         m = map_of(args.road)
         out.append(

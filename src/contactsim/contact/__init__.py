@@ -19,6 +19,7 @@ grid (``grid_mm=``, :class:`RegularRun`); both return a :class:`SimulationResult
 
 from ..results import RunParams
 from ._convective import steady_convective_displacement
+from ._fine_grid import contact_nodes_span_area
 from ._foh import check_poles, foh_coefficients, impulse_table, lag_weights
 from ._grid import ContactGrid, road_heights
 from ._lcp import LCPError, LCPResult, load_lcp_kernel, solve_lcp
@@ -30,7 +31,7 @@ from ._stability import UnstableTimeStepError
 from ._static import static_compliance, static_contact
 from ._synthetic import synthetic_system
 from ._system import ContactSystem, contact_system
-from ._timestep import auto_dt, resolve_dt
+from ._timestep import auto_dt, grid_auto_dt, resolve_dt
 from ._tread import (
     halfspace_compliance,
     layer_compliance,
@@ -53,6 +54,7 @@ __all__ = [
     "RunParams",
     "UnstableTimeStepError",
     "auto_dt",
+    "grid_auto_dt",
     "check_poles",
     "contact_system",
     "foh_coefficients",
@@ -73,4 +75,5 @@ __all__ = [
     "synthetic_system",
     "tread_compliance",
     "winkler_compliance",
+    "contact_nodes_span_area",
 ]

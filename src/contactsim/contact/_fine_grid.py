@@ -14,6 +14,7 @@ structure's compliance on the grid is ``W C_fe W^T`` (rank <= nc, never formed).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -22,7 +23,14 @@ from scipy.spatial import Delaunay
 from .._memory import available_memory
 from ._grid import ContactGrid
 
-__all__ = ["FineGrid", "fine_grid", "interpolation_matrix", "holdout_error", "check_grid_mm"]
+__all__ = [
+    "FineGrid",
+    "check_grid_mm",
+    "contact_nodes_span_area",
+    "fine_grid",
+    "holdout_error",
+    "interpolation_matrix",
+]
 
 #: memory of a fine-grid set-up per cell of the grid's rectangle, bytes: the point
 #: location's arrays (~70 B), the tread layer's kernel at every offset (4 cells) with its
@@ -223,17 +231,42 @@ class FineGrid:
         return out[self.mask]
 
 
+def _spans_area(xy: np.ndarray) -> bool:
+    """True when the points ``xy`` (n, 2) do not all lie on one line."""
+    xy = np.asarray(xy, float)
+    if xy.ndim != 2 or xy.shape[0] < 3:
+        return False
+    s = np.linalg.svd(xy - xy.mean(axis=0), compute_uv=False)
+    return bool(s[1] > 1e-9 * max(s[0], 1e-300))
+
+
+def contact_nodes_span_area(tyre: Any) -> bool:
+    """True when the contact nodes of ``tyre`` (a ModalBasis, RollingModel, RollingTyre or
+    ContactSystem) spread in x and y, so that a regular grid can interpolate between them;
+    False for a ring model (one line of nodes) or a tyre without contact nodes."""
+    from ._grid import ContactGrid
+
+    grid = getattr(tyre, "grid", None)
+    if isinstance(grid, ContactGrid):
+        return _spans_area(grid.xy)
+    model = getattr(tyre, "model", tyre)
+    if getattr(model, "contact_nodes", None) is None or len(model.contact_nodes) == 0:
+        return False
+    if hasattr(model, "contact_index"):  # a RollingModel
+        return _spans_area(ContactGrid.from_model(model).xy)
+    nodes = np.asarray(model.nodes, float)  # a ModalBasis: rows of its node table
+    return _spans_area(nodes[np.asarray(model.contact_nodes, np.int64), :2])
+
+
 def _check_2d(xy: np.ndarray) -> None:
     """Refuse contact nodes that do not span an area (the interpolation is 2D)."""
     xy = np.asarray(xy, float)
-    if xy.shape[0] >= 3:
-        s = np.linalg.svd(xy - xy.mean(axis=0), compute_uv=False)
-        if s[1] > 1e-9 * max(s[0], 1e-300):
-            return
+    if _spans_area(xy):
+        return
     raise ValueError(
         f"the fine grid interpolates between contact nodes spread in x and y; these "
-        f"{xy.shape[0]} nodes lie on one line (a ring or single-line tyre): drop grid_mm "
-        "(--grid-mm) for this tyre"
+        f"{xy.shape[0]} nodes lie on one line (a ring or single-line tyre): use the FE "
+        "contact nodes for this tyre (drop grid_mm; --grid nodes)"
     )
 
 

@@ -63,8 +63,8 @@ from ._writers import save_road
 DEFAULT_ROAD = "sma-0-11"
 
 #: The curated 2D map of a curated 1D surface: the road a regular contact grid reads for it
-#: under ``--converged`` (a 1D profile is laterally uniform and drives the whole patch width
-#: coherently; docs/convergence/converged.md).
+#: under the CLI's default grid, ``--grid converged`` (a 1D profile is laterally uniform
+#: and drives the whole patch width coherently; docs/convergence/converged.md).
 ROAD_MAPS = {"sma-0-11": "sma-0-11-map"}
 
 
