@@ -22,23 +22,16 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import json  # noqa: E402
-import platform  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the benchmarks' helpers
+from _machine import cpu_model  # noqa: E402
+
 TOLS = (1e-10, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4)
-
-
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def run(duration: float, tols, grid_mm: float) -> dict:
@@ -83,7 +76,7 @@ def run(duration: float, tols, grid_mm: float) -> dict:
         f"static start, {duration:g} s, dt {dt:.3g} s",
         "reference_tol": ref_tol,
         "bands_hz": [float(x) for x in cref],
-        "cpu": _cpu(),
+        "cpu": cpu_model(),
         "load_average": os.getloadavg()[0],
         "rows": rows,
     }

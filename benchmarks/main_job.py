@@ -14,11 +14,19 @@ steps/s and real-time factor, and the step time against the BLAS bound of its tw
 mat-vecs (``L z`` and ``R f``, numpy, single-threaded, in a separate process) in complex128
 and complex64 (the bound of ``precision="single"``).
 
+``--grid converged`` (the default since the CLI's default became it) times the main job
+as ``contactsim simulate`` runs it: the regular 1 mm grid over ``sma-0-11-map`` with the
+viscoelastic tread (``RunOptions.converged()``; dt auto 9e-5 s, 5556 steps, its run-in in
+the set-up phase); ``--grid nodes`` the FE-node preview above. ``--compare-nodes`` runs
+both, cold and warm, interleaved in one run, and prints both walls and their ratio
+(``converged_over_nodes_warm``: the warm whole processes).
+
 ``--src PATH`` times another checkout's package (e.g. ``/work/main/src`` for the "before"
 table); ``--cli`` also times ``python -m contactsim simulate`` itself, cold and warm.
 The machine may be shared: CPU seconds are less noisy than wall seconds there.
 
 Usage: python benchmarks/main_job.py [--json] [--cli] [--src PATH] [--duration 0.5]
+[--grid converged|nodes] [--compare-nodes]
 """
 
 from __future__ import annotations
@@ -32,6 +40,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the benchmarks' helpers
+from _machine import cpu_model  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_SRC = HERE.parent / "src"
@@ -55,8 +66,10 @@ class _Clock:
         return out
 
 
-def worker(duration: float, out_dir: str) -> dict:
-    """One main job in this process, phase by phase (the parent starts a fresh one)."""
+def worker(duration: float, out_dir: str, grid: str = "nodes") -> dict:
+    """One main job in this process, phase by phase (the parent starts a fresh one);
+    ``grid`` "nodes" (the FE nodes over the 1D profile) or "converged" (the CLI's
+    default)."""
     clock = _Clock()
 
     def imports():
@@ -74,7 +87,14 @@ def worker(duration: float, out_dir: str) -> dict:
     kw = {"cache": True} if "cache" in inspect.signature(contact_system).parameters else {}
     system = clock("eigen-solve", contact_system, model, SPEED_KMH, **kw)
     eigen_source = system.info.get("eigen", {}).get("source", "computed (no cache)")
-    run = clock("static solve", prepare_run, system, ROAD, duration=duration, dt=DT)
+    if grid == "converged":
+        from contactsim.options import RunOptions
+        from contactsim.roads import map_of
+
+        opts = RunOptions.from_keywords(duration=duration, dt=DT).converged()
+        run = clock("static solve", prepare_run, system, map_of(ROAD), None, opts)
+    else:
+        run = clock("static solve", prepare_run, system, ROAD, duration=duration, dt=DT)
     clock("kernel load/compile", run.load_kernel)
     result = clock("loop", run.execute)
     loop_s = clock.rows[-1]["wall_s"]
@@ -96,10 +116,12 @@ def worker(duration: float, out_dir: str) -> dict:
         if hasattr(getattr(K, name), "signatures")
     }
     return {
+        "grid": grid,
         "phases": clock.rows,
         "eigen_source": eigen_source,
         "n_modes": int(system.poles.size),
-        "n_contact": int(system.grid.nc),
+        "n_contact": int(run.params.n_contact),
+        "run_in_steps": int(getattr(run, "start_info", {}).get("run_in_steps", 0)),
         "n_steps": int(run.n_steps),
         "loop_s": loop_s,
         "steps_per_s": run.n_steps / loop_s,
@@ -152,11 +174,15 @@ def main(argv=None) -> int:
     ap.add_argument("--cli", action="store_true", help="also time the simulate CLI")
     ap.add_argument("--src", default=str(DEFAULT_SRC), help="package source to time")
     ap.add_argument("--duration", type=float, default=0.5, help="simulated time, s")
+    ap.add_argument("--grid", choices=["converged", "nodes"], default="converged",
+                    help="the main job's grid (default converged, the CLI's default)")  # fmt: skip
+    ap.add_argument("--compare-nodes", action="store_true",
+                    help="time the converged job and the FE-node preview in one run")  # fmt: skip
     ap.add_argument("--worker", choices=["job", "blas"], help=argparse.SUPPRESS)
     ap.add_argument("--out-dir", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker == "job":
-        print(json.dumps(worker(args.duration, args.out_dir)))
+        print(json.dumps(worker(args.duration, args.out_dir, args.grid)))
         return 0
     if args.worker == "blas":
         print(json.dumps(blas_worker()))
@@ -170,15 +196,19 @@ def main(argv=None) -> int:
         env["CONTACTSIM_CACHE_DIR"] = os.path.join(tmp, "cache")
         env.setdefault("MPLBACKEND", "Agg")
         me = str(Path(__file__).resolve())
-        for label in ("cold", "warm"):
+        grids = ["converged", "nodes"] if args.compare_nodes else [args.grid]
+        plan = [(g, label) for label in ("cold", "warm") for g in grids]
+        for grid, label in plan:
             out, wall, err = _child(
-                [me, "--worker", "job", "--out-dir", tmp, "--duration", str(args.duration)], env
-            )
+                [me, "--worker", "job", "--out-dir", tmp, "--duration", str(args.duration),
+                 "--grid", grid], env,
+            )  # fmt: skip
+            name = label if len(grids) == 1 else f"{label} {grid}"
             if out is None:
-                errors.append(f"{label}: {err}")
+                errors.append(f"{name}: {err}")
                 continue
             phases = out.pop("phases")
-            row = {"run": label, "process_wall_s": wall, **out}
+            row = {"run": name, "process_wall_s": wall, **out}
             for ph in phases:
                 key = ph["phase"].replace(" ", "_").replace("/", "_")
                 row[f"{key}_wall_s"] = ph["wall_s"]
@@ -205,13 +235,23 @@ def main(argv=None) -> int:
                     errors.append(f"cli {label}: {p.stderr.strip()[-300:]}")
                     continue
                 rows.append({"run": f"cli {label}", "process_wall_s": time.perf_counter() - t})
-    warm = next((r for r in rows if r["run"] == "warm"), None)
+    # the BLAS bound is of the FE-node step (its two modal mat-vecs)
+    warm = next((r for r in rows if r["run"].startswith("warm") and r.get("grid") == "nodes"), None)
     summary = {
         "benchmark": "main_job",
         "src": args.src,
         "duration_s": args.duration,
         "blas_threads": 1,
+        "cpu": cpu_model(),
     }
+    if args.compare_nodes:
+        by = {r["run"]: r for r in rows}
+        for label in ("cold", "warm"):
+            c, n = by.get(f"{label} converged"), by.get(f"{label} nodes")
+            if c is not None and n is not None:
+                summary[f"converged_{label}_wall_s"] = c["process_wall_s"]
+                summary[f"nodes_{label}_wall_s"] = n["process_wall_s"]
+                summary[f"converged_over_nodes_{label}"] = c["process_wall_s"] / n["process_wall_s"]
     if blas is not None:
         summary.update(blas)
         if warm is not None:
