@@ -53,14 +53,14 @@ def test_thresholds_are_the_documented_ones():
     """The numbers the docs and the docstring quote (a change must change them too)."""
     assert _bands.GRID_NODES_DIVISOR == 11 and _bands.GRID_REGULAR_DIVISOR == 4
     assert _bands.DT_NODES_DIVISOR == 16 and _bands.DT_REGULAR_DIVISOR == 4.5
-    assert _bands.ROAD_PER_STEP_MAX_M == 1.1e-3 and _bands.MODES_FRACTION == 0.5
+    assert _bands.ROAD_PER_STEP_MAX_M == 1.1e-3 and _bands.MODES_FRACTION == 0.4
     assert _bands.TREAD_LIMIT_HZ == {"nodes:none": 400.0, "nodes:*": 0.0, "regular:*": 500.0,
                                      "regular:viscoelastic": 630.0,
                                      "nodes:viscoelastic": 630.0}  # fmt: skip
-    # builtin:fe3d at 80 km/h on its nodes, dt auto: 513 Hz grid, 1263 Hz dt, 489 Hz modes
+    # builtin:fe3d at 80 km/h on its nodes, dt auto: 513 Hz grid, 1263 Hz dt, 391 Hz modes
     lim, _ = criterion_limits(grid="nodes", spacing_m=3.9389e-3, speed_m_s=80 / 3.6,
                               dt_s=4.95e-5, top_mode_hz=978.6, tread="none")  # fmt: skip
-    assert round(lim["grid"]) == 513 and round(lim["dt"]) == 1263 and round(lim["modes"]) == 489
+    assert round(lim["grid"]) == 513 and round(lim["dt"]) == 1263 and round(lim["modes"]) == 391
 
 
 def test_too_much_road_per_step_converges_no_band_in_dt():
@@ -95,16 +95,16 @@ def test_tread_is_converged_only_when_viscoelastic():
 
 
 def test_trusted_range_reasons_and_marks():
-    # grid 455 Hz, dt 1250 Hz, modes 500 Hz, tread 630 Hz
+    # grid 455 Hz, dt 1250 Hz, modes 400 Hz, tread 630 Hz
     facts = dict(NODES, tread="viscoelastic")
     centres = [100.0, 200.0, 398.1, 501.2, 1000.0, 1585.0]
     c = band_convergence(centres, **facts)
-    assert c.trusted_band_hz == (100.0, 398.1)
-    assert c.marks() == ["ok", "ok", "ok", "gm", "gmr", "gtmr"]
+    assert c.trusted_band_hz == (100.0, 200.0)
+    assert c.marks() == ["ok", "ok", "m", "gm", "gmr", "gtmr"]
     assert set(c.reasons) == {"grid", "dt", "modes", "tread"}  # one line each that fails
     assert all("\n" not in r and r.startswith(k) for k, r in c.reasons.items())
     d = c.to_dict()
-    assert d["trusted_band_hz"] == [100.0, 398.1] and d["limit_hz"]["tread"] == 630.0
+    assert d["trusted_band_hz"] == [100.0, 200.0] and d["limit_hz"]["tread"] == 630.0
     json.dumps(d)  # JSON-safe
     assert band_convergence([2000.0], **facts).trusted_band_hz is None
     # facts not recorded (an older file): not converged in those criteria

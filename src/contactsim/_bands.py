@@ -51,17 +51,21 @@ dt
       frequency measured.
 
 modes
-    ``upper edge <= 0.5 f_top`` (:data:`MODES_FRACTION`), ``f_top`` the rolling tyre's
-    highest mode in the vehicle frame (max ``|Im s|`` / 2 pi of its poles; 979 Hz for
-    fe3d at 80 km/h, 985 Hz for ring-loaded). Above it a band is carried by the residual
-    flexibility, which is static. From the truncation study (each truncation with the
-    exact residual of the rest, against all modes): below ``0.5 f_top`` the FE tyre's 400
-    modes are within 1.3 dB of its 600 and the ring's 40 / 80 modes within 0.7 / 0.2 dB of
-    all; from about ``f_top`` up errors reach 4-10 dB (FE 400 -> 600 modes moved the 1 kHz
-    band by 4.0 dB, 1.4 ``f_top``; FE 200 5.4 dB at 500 Hz, 1.0 ``f_top``; ring 20 9.9 dB
-    at 500 Hz, 1.4 ``f_top``). The coarsest truncations (FE 100, 200, ring 20) are 1.9-8.8
-    dB off already below ``0.5 f_top``: the rule presumes a model whose modes reach well
-    into the band (hundreds, as the shipped tyres).
+    ``upper edge <= 0.4 f_top`` (:data:`MODES_FRACTION`), ``f_top`` the rolling tyre's
+    highest mode in the vehicle frame (max ``|Im s|`` / 2 pi of its poles; 979 Hz for fe3d
+    at 80 km/h, 985 Hz for ring-loaded). Above it a band is carried by the residual
+    flexibility, which is static. On the converged configuration (docs/convergence/
+    converged.md, run ``g1-m400``) fe3d's lowest 400 modes (789 Hz) with the exact residual
+    of the rest are within 0.5 dB of its 600 in every band to 250 Hz (upper edge 0.36
+    ``f_top``) and 2.15 dB off at 316 Hz (0.45 ``f_top``): the fraction was 0.5 from the
+    earlier study below, which that run contradicts. From the truncation study (each
+    truncation with the exact residual of the rest, against all modes): below ``0.5 f_top``
+    the FE tyre's 400 modes are within 1.3 dB of its 600 and the ring's 40 / 80 modes within
+    0.7 / 0.2 dB of all; from about ``f_top`` up errors reach 4-10 dB (FE 400 -> 600 modes
+    moved the 1 kHz band by 4.0 dB, 1.4 ``f_top``; FE 200 5.4 dB at 500 Hz, 1.0 ``f_top``;
+    ring 20 9.9 dB at 500 Hz, 1.4 ``f_top``). The coarsest truncations (FE 100, 200, ring
+    20) are 1.9-8.8 dB off already below ``0.5 f_top``: the rule presumes a model whose
+    modes reach well into the band (hundreds, as the shipped tyres).
 
 tread
     A static elastic tread (one modulus at every frequency: the Winkler / half-space /
@@ -140,7 +144,7 @@ DT_NODES_DIVISOR = 16.0
 #: regular grid: a band is dt-converged when its upper edge <= 1 / (this x dt)
 DT_REGULAR_DIVISOR = 4.5
 #: a band is modes-converged when its upper edge <= this x the highest mode frequency
-MODES_FRACTION = 0.5
+MODES_FRACTION = 0.4
 #: tread model -> highest upper band edge it leaves within 1 dB, Hz (keyed "<grid>:<tread>",
 #: then "<grid>:*"): a static elastic tread's stiffness, a viscoelastic one's compound spread
 TREAD_LIMIT_HZ: dict[str, float] = {
