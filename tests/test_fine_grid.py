@@ -577,3 +577,19 @@ def test_near_sparse_product_and_projected_step_match_their_twins():
         np.testing.assert_allclose(ea, eb, rtol=1e-14, atol=1e-15)
         # the correction is what the projection added to the plain step
         np.testing.assert_allclose(fa - (f - tau * t0), ea, rtol=0, atol=1e-14)
+
+
+def test_shift_columns_is_shift_x_by_whole_cells_on_stacks():
+    """The whole-cell gather the loop uses (dt auto) gives shift_x's values exactly, on one
+    field and on a stack of them (the viscoelastic layer's internal variables)."""
+    s = _system()
+    fg = fine_grid(s.grid, 1.0)
+    rng = np.random.default_rng(3)
+    v = rng.standard_normal((4, fg.n))
+    for k in (0, 1, 2, 7, fg.shape[0] + 3):
+        got = fg.shift_columns(v, k)
+        want = np.stack([fg.shift_x(r, float(k)) for r in v])
+        assert np.array_equal(got, want), k
+        assert np.array_equal(fg.shift_columns(v[0], k), want[0])
+    with pytest.raises(ValueError, match="k >= 0"):
+        fg.column_source(-1)

@@ -204,6 +204,32 @@ class FineGrid:
         g[self.mask] = v
         return g
 
+    def column_source(self, k: int) -> np.ndarray:
+        """(n,) indices of the candidate ``k >= 0`` grid columns towards +x of each
+        candidate, -1 where that cell is no candidate or off the rectangle (cached)."""
+        cache = self.__dict__.setdefault("_column_source", {})
+        k = int(k)
+        if k not in cache:
+            if k < 0:
+                raise ValueError(f"a whole shift towards +x needs k >= 0 cells, got {k}")
+            idx = np.full(self.mask.shape, -1, np.int64)
+            idx[self.mask] = np.arange(self.n)
+            src = np.full(self.mask.shape, -1, np.int64)
+            nx = self.mask.shape[0]
+            if k < nx:
+                src[: nx - k] = idx[k:]
+            cache[k] = src[self.mask]
+        return cache[k]
+
+    def shift_columns(self, v: np.ndarray, k: int) -> np.ndarray:
+        """:meth:`shift_x` by a whole number ``k >= 0`` of cells, on the last axis of ``v``
+        (``(..., n)``: a stack of candidate fields at once), as one gather: the same values
+        (a whole shift copies them)."""
+        src = self.column_source(k)
+        out = np.take(v, np.maximum(src, 0), axis=-1)
+        out[..., src < 0] = 0.0
+        return out
+
     def shift_x(self, v: np.ndarray, cells: float) -> np.ndarray:
         """The candidate values ``v`` taken at ``x + cells * spacing``: linear in x between
         grid columns, zero where that point leaves the rectangle or lands next to a cell

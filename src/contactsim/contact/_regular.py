@@ -75,6 +75,14 @@ def _heights(road, xy: np.ndarray, t: float, speed: float, xi0: float) -> np.nda
     return h
 
 
+def _cells_per_step(speed: float, dt: float, spacing: float) -> float:
+    """Grid cells the road moves a step, ``V dt / h``; a whole number when it is one to
+    1e-9 (dt auto makes it whole: its round-off would leave the viscoelastic layer's
+    lattice a 1e-16 fraction of a cell off the grid, read by interpolation every step)."""
+    cells = float(speed) * float(dt) / float(spacing)
+    return float(round(cells)) if abs(cells - round(cells)) < 1e-9 else cells
+
+
 class _Solver:
     """One LCP solver bound to an operator (pcg matrix-free, or dense pivoting)."""
 
@@ -582,7 +590,10 @@ class RegularRun(Run):
         ubar = 2.0 * np.real(self.system.L @ s.z)
         q = self.qconst + self.fine.W @ ubar - h
         # warm start: the last forces carried with the road (module docstring)
-        f_prev = self.fine.shift_x(s.f, shift)
+        if shift == int(shift) and shift >= 0:  # dt auto: a whole number of cells, one gather
+            f_prev = self.fine.shift_columns(s.f, int(shift))
+        else:
+            f_prev = self.fine.shift_x(s.f, shift)
         if self.visco is not None:  # the layer's history, carried with the rubber
             s.q = self.visco.advance(s.q, shift)
             q = q + self.visco.history_displacement(s.q)
@@ -631,7 +642,7 @@ class RegularRun(Run):
             return
         fg, p = self.fine, self.params
         V, dt = p.speed_m_s, p.dt_s
-        shift = V * dt / fg.spacing
+        shift = _cells_per_step(V, dt, fg.spacing)
         t_in = time.perf_counter()
         with loop_blas_threads():  # as the run's loop (execute)
             for k in range(1, n_in + 1):
@@ -668,7 +679,7 @@ class RegularRun(Run):
         V, dt, nsteps = p.speed_m_s, p.dt_s, p.n_steps
         s = self._start_state()
         s = s.copy()
-        shift = V * dt / fg.spacing  # cells the road moves per step (towards -x)
+        shift = _cells_per_step(V, dt, fg.spacing)  # cells the road moves a step (to -x)
         n_in = int(self.start_info["run_in_steps"])
         ubar = 2.0 * np.real(self.system.L @ s.z)
         nt = nsteps + 1

@@ -365,8 +365,8 @@ class GridLayer:
         phi, q, f = s.phi - float(cells), s.q, s.f
         while phi < 0.0:  # relabel by one column: the value at x + h, exact
             phi += 1.0
-            q = np.stack([self.grid.shift_x(r, 1.0) for r in q]) if q.size else q
-            f = self.grid.shift_x(f, 1.0)
+            q = self.grid.shift_columns(q, 1) if q.size else q  # all K fields in one gather
+            f = self.grid.shift_columns(f, 1)
         return LayerState(q, f, phi)
 
     def _to_grid(self, v: np.ndarray, phi: float) -> np.ndarray:
