@@ -82,3 +82,26 @@ def test_spectrum_panel_says_when_no_band_is_resolved():
     fig = plot_result(_fake(50), spectrum=(np.empty(0), np.empty(0)))
     assert any("no band resolved" in t.get_text() for t in fig.axes[4].texts)
     plt.close(fig)
+
+
+def test_spectrum_panel_draws_the_converged_bands_apart():
+    """With the bands' flags: the converged bands solid, the others hatched and grey, a
+    legend naming both; the bars are the same bands either way."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    centres = 10 ** (np.arange(16, 26) / 10)
+    level = np.linspace(0, 30, centres.size)
+    converged = centres < 300.0
+    fig = plot_result(_fake(500), spectrum=(centres, level), converged=converged)
+    ax_s = fig.axes[4]
+    bars = ax_s.patches
+    assert len(bars) == centres.size
+    hatched = [b for b in bars if b.get_hatch()]
+    assert len(hatched) == int((~converged).sum()) and 0 < len(hatched) < len(bars)
+    labels = [t.get_text() for t in ax_s.get_legend().get_texts()]
+    assert any(lb.startswith("converged") for lb in labels)
+    assert any(lb.startswith("not converged") for lb in labels)
+    plt.close(fig)

@@ -889,18 +889,21 @@ class SimulationResult:
     # ------------------------------------------------------------------ views
     def plot(self, path: str | os.PathLike | None = None) -> matplotlib.figure.Figure:  # noqa: F821
         """Quick figure: total force, contact area, centroid x, the last force map and the
-        1/3-octave spectrum of the total force (:meth:`third_octave_spectrum`).
+        1/3-octave spectrum of the total force (:meth:`third_octave_spectrum`), its bands
+        converged in all four criteria (:meth:`band_convergence`) drawn apart from the rest.
 
         Returns the matplotlib Figure; saved to ``path`` (png, pdf, ...) when given. Drawn
         by :func:`contactsim.viz.plot_result`.
         """
         from .viz import plot_result
 
-        spectrum = None
+        spectrum = converged = None
         if self.t.size >= 4:
             centres, _, level = self.third_octave_spectrum()
             spectrum = (centres, level)
-        return plot_result(self, path, spectrum=spectrum)
+            conv = self.band_convergence(centres)
+            converged = np.array([all(f.values()) for f in conv.flags], dtype=bool)
+        return plot_result(self, path, spectrum=spectrum, converged=converged)
 
     def log_rerun(self, path: str | os.PathLike | None, **kwargs) -> LogStats:  # noqa: F821
         """Write an .rrd recording (total force and centroid series, the contact patch as

@@ -70,6 +70,7 @@ def plot_result(
     path: str | os.PathLike | None = None,
     *,
     spectrum: tuple[np.ndarray, np.ndarray] | None = None,
+    converged: np.ndarray | None = None,
 ) -> matplotlib.figure.Figure:  # noqa: F821
     """Quick figure: total force, contact area, centroid x, the last force map and the
     1/3-octave spectrum of the total force.
@@ -89,6 +90,10 @@ def plot_result(
     spectrum : (centres, level), optional
         1/3-octave band centres (Hz) and levels (dB re 1 N) of the total force, e.g. from
         ``result.third_octave_spectrum()``; without it the panel says none was given.
+    converged : (nb,) bool array, optional
+        Per band of ``spectrum``: converged in grid, time step, modes and tread (e.g. from
+        ``result.band_convergence()``); the others are drawn hatched and grey, and the
+        legend says which is which. None: every band drawn alike.
 
     Returns
     -------
@@ -137,7 +142,7 @@ def plot_result(
         )
         fig.colorbar(sc, ax=ax_m, label="node force (N)")
         ax_m.set(xlabel="x (mm)", ylabel="y (mm)", title=f"forces at t = {t_ms[-1]:.1f} ms")
-    _spectrum_panel(ax_s, spectrum)
+    _spectrum_panel(ax_s, spectrum, converged)
     title = (
         f"{params.get('tyre', '')} on {params.get('road', '')}, "
         f"{params.get('speed_kmh', float('nan')):.0f} km/h, {t.size - 1} steps"
@@ -149,7 +154,9 @@ def plot_result(
     return fig
 
 
-def _spectrum_panel(ax, spectrum: tuple[np.ndarray, np.ndarray] | None) -> None:
+def _spectrum_panel(
+    ax, spectrum: tuple[np.ndarray, np.ndarray] | None, converged: np.ndarray | None = None
+) -> None:
     ax.set(
         xlabel="1/3-octave band centre (Hz)",
         ylabel="level (dB re 1 N)",
@@ -168,8 +175,19 @@ def _spectrum_panel(ax, spectrum: tuple[np.ndarray, np.ndarray] | None) -> None:
     # bars one band wide on the log axis: edges at centre * 10^(+-1/20)
     lo, hi = c * 10 ** (-1 / 20), c * 10 ** (1 / 20)
     floor = np.floor(lv.min() / 10) * 10 - 10
-    ax.bar(lo, lv - floor, width=hi - lo, bottom=floor, align="edge", color="C1",
-           edgecolor="k", lw=0.5)  # fmt: skip
+    if converged is None:
+        ax.bar(lo, lv - floor, width=hi - lo, bottom=floor, align="edge", color="C1",
+               edgecolor="k", lw=0.5)  # fmt: skip
+    else:
+        ok = np.asarray(converged, dtype=bool)[keep]
+        for sel, style in (
+            (ok, dict(color="C1", label="converged in grid, time step, modes and tread")),
+            (~ok, dict(color="0.8", hatch="//", label="not converged (the summary's conv row)")),
+        ):
+            if sel.any():
+                ax.bar(lo[sel], (lv - floor)[sel], width=(hi - lo)[sel], bottom=floor,
+                       align="edge", edgecolor="k", lw=0.5, **style)  # fmt: skip
+        ax.legend(loc="upper left", fontsize="x-small", framealpha=0.7)
     ax.set_xscale("log")
     ax.set_ylim(floor, lv.max() + 5)
     ax.grid(True, which="both", axis="both", alpha=0.3)
