@@ -602,14 +602,15 @@ def _setup(args, phase: list[str]):
     options = run_options(args)
     if fallback is not None and not args.no_progress:
         print(f"contactsim simulate: note: {fallback}", file=sys.stderr, flush=True)
-    step("loading the contact LCP kernel (compiled once, then cached)")
-    lcp_s = load_lcp_kernel()
-    if lcp_s > 1.0 and not args.no_progress:
-        print(
-            f"contactsim simulate: LCP kernel compiled in {lcp_s:.1f} s (cached for next runs)",
-            file=sys.stderr,
-            flush=True,
-        )
+    if not options.grid.is_regular:  # the FE nodes' pivoting LCP (the grid has its own CG)
+        step("loading the contact LCP kernel (compiled once, then cached)")
+        lcp_s = load_lcp_kernel()
+        if lcp_s > 1.0 and not args.no_progress:
+            print(
+                f"contactsim simulate: LCP kernel compiled in {lcp_s:.1f} s (cached for next runs)",
+                file=sys.stderr,
+                flush=True,
+            )
     bars: list = []
 
     def run_in_progress(done: int, total: int) -> None:
