@@ -96,6 +96,23 @@ def _step(f, g, t, tau):
     return clipped, entered
 
 
+# inlined (Numba IR): its callers compile to what they were with the loop written in them,
+# bit for bit under the fastmath flags
+@njit(inline="always", **NJIT_FLAGS)
+def _rows_product(MT, u, v):
+    """``v = MT^T u`` from the rows of ``MT`` (C order) whose ``u`` is not zero: the FE
+    nodes' product of the structure's kernels (:func:`_wmw`) and of the near-field ones
+    (:mod:`._fine_near`), in the arrays' own precision."""
+    nc = u.size
+    v[:] = 0.0
+    for c in range(nc):
+        uc = u[c]
+        if uc != 0.0:
+            mrow = MT[c]
+            for r in range(nc):
+                v[r] += mrow[r] * uc
+
+
 @njit(**NJIT_FLAGS)
 def _wmw(t, Wi, Wd, MT, u, out):
     nc = u.size
@@ -106,12 +123,7 @@ def _wmw(t, Wi, Wd, MT, u, out):
             for k in range(Wi.shape[1]):
                 u[Wi[p, k]] += Wd[p, k] * x
     v = np.zeros(nc)
-    for c in range(nc):
-        uc = u[c]
-        if uc != 0.0:
-            mrow = MT[c]
-            for r in range(nc):
-                v[r] += mrow[r] * uc
+    _rows_product(MT, u, v)
     for p in range(t.size):
         s = 0.0
         for k in range(Wi.shape[1]):

@@ -38,7 +38,7 @@ import scipy.fft as sfft
 from numba import njit
 
 from .._config import NJIT_FLAGS, loop_blas_threads
-from ._fine_kernels import _dots, _natural, _search
+from ._fine_kernels import _dots, _natural, _rows_product, _search
 
 __all__ = ["NearOperator", "window", "tail_matrix", "w_rows"]
 
@@ -111,14 +111,7 @@ def tail_matrix(
 def _near_tail(t, sub, ci, cj, R, Wi, Wd, MT, G, u, v, out):
     """The end both near-field kernels share: the tail product ``v = MT^T u`` (rows with
     force only) and each cell's stencil sum plus its interpolated tail, into ``out``."""
-    nc = u.size
-    v[:] = 0.0
-    for c in range(nc):
-        uc = u[c]
-        if uc != 0.0:
-            mrow = MT[c]
-            for r in range(nc):
-                v[r] += mrow[r] * uc
+    _rows_product(MT, u, v)
     for p in range(t.size):
         e = sub[p]
         s = G[ci[e] + R, cj[e] + R]
