@@ -579,16 +579,25 @@ def test_near_sparse_product_and_projected_step_match_their_twins():
         np.testing.assert_allclose(fa - (f - tau * t0), ea, rtol=0, atol=1e-14)
 
 
-def test_shift_columns_is_shift_x_by_whole_cells_on_stacks():
-    """The whole-cell gather the loop uses (dt auto) gives shift_x's values exactly, on one
-    field and on a stack of them (the viscoelastic layer's internal variables)."""
+def test_shift_columns_is_the_grid_shift_by_whole_cells_on_stacks():
+    """The whole-cell gather the loop uses (dt auto, and shift_x for whole shifts) gives the
+    values of the shift on the full grid rectangle exactly, on one field and on a stack of
+    them (the viscoelastic layer's internal variables)."""
     s = _system()
     fg = fine_grid(s.grid, 1.0)
     rng = np.random.default_rng(3)
     v = rng.standard_normal((4, fg.n))
-    for k in (0, 1, 2, 7, fg.shape[0] + 3):
+    nx = fg.shape[0]
+
+    def on_grid(r, k):  # the reference: scatter to the rectangle, shift its rows, gather
+        g, out = fg.to_grid(r), np.zeros(fg.shape)
+        out[: max(nx - k, 0)] = g[k:]
+        return out[fg.mask]
+
+    for k in (0, 1, 2, 7, nx + 3):
         got = fg.shift_columns(v, k)
-        want = np.stack([fg.shift_x(r, float(k)) for r in v])
+        want = np.stack([on_grid(r, k) for r in v])
+        assert np.array_equal(fg.shift_x(v[1], float(k)), want[1])
         assert np.array_equal(got, want), k
         assert np.array_equal(fg.shift_columns(v[0], k), want[0])
     with pytest.raises(ValueError, match="k >= 0"):

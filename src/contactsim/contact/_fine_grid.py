@@ -222,9 +222,9 @@ class FineGrid:
         return cache[k]
 
     def shift_columns(self, v: np.ndarray, k: int) -> np.ndarray:
-        """:meth:`shift_x` by a whole number ``k >= 0`` of cells, on the last axis of ``v``
-        (``(..., n)``: a stack of candidate fields at once), as one gather: the same values
-        (a whole shift copies them)."""
+        """The values ``v`` taken ``k >= 0`` whole cells towards +x (zero where that cell is
+        no candidate or off the rectangle), on the last axis of ``v`` (``(..., n)``: a stack
+        of candidate fields at once), as one gather."""
         src = self.column_source(k)
         out = np.take(v, np.maximum(src, 0), axis=-1)
         out[..., src < 0] = 0.0
@@ -240,8 +240,11 @@ class FineGrid:
         v : (n,) array
             Values on the candidates.
         cells : float
-            Shift in grid spacings (any sign).
+            Shift in grid spacings (any sign); a whole number >= 0 (dt auto's) is a copy,
+            done as one gather (:meth:`shift_columns`).
         """
+        if cells >= 0 and cells == int(cells):
+            return self.shift_columns(v, int(cells))
         g = self.to_grid(v)
         nx = g.shape[0]
         i0 = int(np.floor(cells))

@@ -590,10 +590,7 @@ class RegularRun(Run):
         ubar = 2.0 * np.real(self.system.L @ s.z)
         q = self.qconst + self.fine.W @ ubar - h
         # warm start: the last forces carried with the road (module docstring)
-        if shift == int(shift) and shift >= 0:  # dt auto: a whole number of cells, one gather
-            f_prev = self.fine.shift_columns(s.f, int(shift))
-        else:
-            f_prev = self.fine.shift_x(s.f, shift)
+        f_prev = self.fine.shift_x(s.f, shift)
         if self.visco is not None:  # the layer's history, carried with the rubber
             s.q = self.visco.advance(s.q, shift)
             q = q + self.visco.history_displacement(s.q)
