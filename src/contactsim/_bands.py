@@ -45,10 +45,11 @@ dt
       dt auto, 4.95e-5 s): dt 5e-5 s (1.1 mm a step) is within 1 dB of 2.5e-5 s up to the
       1 kHz band (upper edge 1/(17.8 dt)) and not at 1.25 kHz (1/(14.2 dt); 7-14 dB at
       1.26-2 kHz).
-    - regular grid: ``upper edge <= 1 / (4.5 dt)`` (:data:`DT_REGULAR_DIVISOR`; 4.5 kHz at
-      4.95e-5 s): halving dt 4.5e-5 -> 2.25e-5 s moved the 1 mm grid's bands by at most
-      0.44 dB and the 2 mm grid's by 1.1 dB up to 5 kHz (= 1/(4.44 dt)), the highest
-      frequency measured.
+    - regular grid: ``upper edge <= 1 / (4.5 dt)`` (:data:`DT_REGULAR_DIVISOR`; 2.47 kHz
+      at dt auto, 9e-5 s at 1 mm and 80 km/h): halving dt 4.5e-5 -> 2.25e-5 s moved the
+      1 mm grid's bands by at most 0.44 dB and the 2 mm grid's by 1.1 dB up to 5 kHz
+      (= 1/(4.44 dt)), the highest frequency measured; at 9e-5 s the 2.5 kHz band (upper
+      edge 1/(3.9 dt)) is within 0.45 dB of 4.5e-5 s and 3.15 kHz (1/(3.1 dt)) 1.0 dB off.
 
 modes
     ``upper edge <= 0.4 f_top`` (:data:`MODES_FRACTION`), ``f_top`` the rolling tyre's

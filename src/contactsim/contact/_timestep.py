@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import math
 
+from .._bands import CELLS_PER_STEP_MAX, ROAD_PER_STEP_MAX_REGULAR_M
+
 __all__ = [
     "AUTO_DT_MAX",
     "AUTO_ROAD_STEP",
@@ -47,10 +49,11 @@ AUTO_DT_MAX = 1.0e-4
 #: Largest default road advance per step, m (1 dB to 1 kHz on SMA 0/11, docs/convergence).
 AUTO_ROAD_STEP = 1.1e-3
 #: Largest default road advance per step on a regular grid, m (measured good at 2 mm,
-#: bad at 2.2 mm; module docstring).
-GRID_ROAD_STEP = 2.0e-3
-#: Most grid cells of road a step under the default on a regular grid.
-GRID_CELLS_PER_STEP = 2
+#: bad at 2.2 mm; module docstring): the band flags' own limit, so that the default step
+#: is the coarsest one whose bands the flags still judge by their dt rule.
+GRID_ROAD_STEP = ROAD_PER_STEP_MAX_REGULAR_M
+#: Most grid cells of road a step under the default on a regular grid (the flags' limit).
+GRID_CELLS_PER_STEP = int(CELLS_PER_STEP_MAX)
 
 
 def auto_dt(speed_m_s: float) -> float:
