@@ -193,8 +193,9 @@ def register(subparsers) -> None:
         "patch, the viscoelastic tread and the road's curated 2D map, sma-0-11 -> "
         "sma-0-11-map; --grid-mm, --tread and --road given with it are taken as given; a "
         "tyre whose contact nodes lie on one line, a ring, runs on them. nodes: the FE "
-        "contact nodes, a fast preview, about 15x faster: its bands above the node-passing "
-        "limit, its peak and its contact area are grid artefacts)",
+        "contact nodes, a fast preview, the main job in 16 s against 148 s here: its "
+        "bands above the node-passing limit, its peak and its contact area are grid "
+        "artefacts)",
     )
     p.add_argument(
         "--grid-mm",
@@ -594,7 +595,7 @@ def _setup(args, phase: list[str]):
     # that need the FE nodes are refused only once that is known)
     fallback = _fallback_to_nodes(args)
     pending = _default_grid(args) and not str(args.tyre).startswith("builtin:")
-    options = run_options(copy.copy(args), defer_node_only=pending)
+    run_options(copy.copy(args), defer_node_only=pending)  # the check alone
     step(f"loading tyre {args.tyre}")
     tyre = resolve_model(args.tyre)
     if pending:
